@@ -321,7 +321,9 @@ class Turnable(StandIn):
         self.canvas.header_visible = False
         self.canvas.resizable = False
         self.canvas.toolbar_position = "left"
+        self.canvas.pan_zoom_throttle = 20       # ms between moves passed on (ipympl: 33)
         self.manager = FigureManager(self.canvas, 0)
+        self.dragged = DraggedAxesRedraw(self.canvas)
         self.canvas.on_msg(lambda _, msg, __: self.drawn() if msg.get("type") == "initialized" else None)
 
     def _png(self) -> str:
@@ -334,6 +336,70 @@ class Turnable(StandIn):
             "application/vnd.jupyter.widget-view+json": {
                 "version_major": 2, "version_minor": 0, "model_id": self.canvas.model_id},
         }
+
+
+class DraggedAxesRedraw:
+    """While a 3-D axes is dragged, redraw that axes alone over a picture of the rest (a blit).
+
+    matplotlib redraws the whole figure for every move of a drag (``Axes3D._on_move`` ends in
+    ``canvas.draw_idle()``), and ipympl then sends the whole picture: for the course's figures
+    of four axes that is about 75 ms of drawing a picture on this machine, a few pictures a
+    second. Instead, at the press on a 3-D axes the figure is drawn once *without* it and
+    kept; each move then puts that picture back, draws the one axes on it (about 18 ms) and
+    sends only the pixels that changed. The release draws the whole figure as usual, so what
+    stays on the screen is matplotlib's own full drawing.
+
+    It steps aside (the usual full redraw) when the toolbar's pan or zoom is on, when the
+    press is not on a 3-D axes, and when the axes shares its view with another (``view_init(...,
+    share=True)`` would turn that one too).
+
+    Parameters
+    ----------
+    canvas : ipympl.backend_nbagg.Canvas
+        Its ``draw_idle`` is wrapped; the press and release are ``mpl_connect`` ed.
+    """
+
+    def __init__(self, canvas) -> None:
+        self.canvas = canvas
+        self.axes = None
+        self.background = None
+        self.blits = 0
+        self._full_draw_idle = canvas.draw_idle
+        canvas.draw_idle = self.draw_idle
+        canvas.mpl_connect("button_press_event", self._press)
+        canvas.mpl_connect("button_release_event", self._release)
+
+    def _press(self, event) -> None:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        ax = event.inaxes
+        if (ax is None or ax.name != "3d" or ax.get_navigate_mode() is not None
+                or len(ax._shared_axes["view"].get_siblings(ax)) > 1):
+            return
+        figure = self.canvas.figure
+        ax.set_visible(False)
+        try:
+            FigureCanvasAgg.draw(self.canvas)   # into the buffer only: nothing is sent
+            self.background = self.canvas.copy_from_bbox(figure.bbox)
+        finally:
+            ax.set_visible(True)
+        figure.draw_artist(ax)                  # the buffer is the whole picture again
+        self.axes = ax
+
+    def _release(self, event) -> None:
+        if self.axes is not None:
+            self.axes = self.background = None
+            self._full_draw_idle()
+
+    def draw_idle(self) -> None:
+        """The dragged axes redrawn over the kept picture and sent; otherwise a full redraw."""
+        if self.axes is None:
+            self._full_draw_idle()
+            return
+        self.canvas.restore_region(self.background)
+        self.canvas.figure.draw_artist(self.axes)
+        self.canvas.blit(self.canvas.figure.bbox)
+        self.blits += 1
 
 
 def _ipympl():

@@ -195,3 +195,79 @@ def test_a_turnable_figure_is_an_ipympl_canvas_after_one_png(monkeypatch):
 def test_turnable_takes_only_a_figure():
     with pytest.raises(TypeError, match="matplotlib Figure, got str"):
         turnable("figure")
+
+
+def two_row_figure():
+    """Like notebook 04's double cover: a 2-D axes and a 3-D axes on each of two rows."""
+    fig = plt.figure(figsize=(4, 3.5), dpi=80)
+    for row in range(2):
+        fig.add_subplot(2, 2, 2 * row + 1).plot([0, 1], [1, 0])
+        ax = fig.add_subplot(2, 2, 2 * row + 2, projection="3d")
+        ax.plot([0, 1], [0, 1], [0, 1])
+    return fig
+
+
+class Browser:
+    """What ipympl's frontend sends for a drag, and what the canvas sends back to it."""
+
+    def __init__(self, shown, monkeypatch):
+        self.canvas = shown.canvas
+        self.pictures, self.events = [], []
+        monkeypatch.setattr(type(self.canvas), "send_binary", lambda _, data: self.pictures.append(data))
+        monkeypatch.setattr(type(self.canvas), "send_json", lambda _, c: self.events.append(c["type"]))
+        self.canvas._handle_message(None, {"type": "initialized"}, [])
+        self.canvas.draw()
+        self.pictures.clear()
+
+    def mouse(self, kind, x, y, buttons=1):
+        self.canvas._handle_message(None, {"type": kind, "x": x, "y": y, "button": 0,
+                                           "buttons": buttons, "modifiers": []}, [])
+
+
+@pytest.mark.filterwarnings(r"ignore:Passing unrecognized arguments to super\(Toolbar\):DeprecationWarning")
+def test_a_dragged_3d_axes_is_redrawn_alone_and_looks_as_matplotlib_draws_it(monkeypatch):
+    shown = turnable(two_row_figure())
+    browser = Browser(shown, monkeypatch)
+    ax = shown.figure.axes[1]                          # the top row's 3-D axes
+    x0, y1, x1, y0 = ax.bbox.x0, ax.bbox.y1, ax.bbox.x1, ax.bbox.y0
+    height = shown.figure.bbox.height
+    cx, cy = (x0 + x1) / 2, height - (y0 + y1) / 2     # the browser counts y down from the top
+    azim = ax.azim
+    browser.mouse("button_press", cx, cy)
+    for step in range(1, 6):
+        browser.mouse("motion_notify", cx - 4 * step, cy + step)
+    assert ax.azim != azim, "the drag turned the axes"
+    assert shown.dragged.blits == 5 and len(browser.pictures) == 5, "one picture per move, sent at once"
+    assert "draw" not in browser.events, "no full redraw was asked for while dragging"
+    blitted = np.asarray(shown.canvas.get_renderer().buffer_rgba()).copy()
+    shown.canvas.figure.canvas.draw()
+    renderer = shown.canvas.get_renderer()
+    full = np.asarray(renderer.buffer_rgba())
+    # The same picture, but where the dragged axes overlaps a later one (its tick labels over
+    # the next row's), the blit draws it on top: matplotlib's order comes back at the release.
+    mine = ax.get_tightbbox(renderer)
+    overlaps = [mine.intersection(mine, other.get_tightbbox(renderer)) for other in shown.figure.axes[2:]]
+    overlaps = [box for box in overlaps if box is not None]
+    for row, col in np.argwhere((blitted != full).any(axis=2)):
+        x, y = col + 0.5, height - row - 0.5
+        assert any(box.x0 - 1 <= x <= box.x1 + 1 and box.y0 - 1 <= y <= box.y1 + 1 for box in overlaps), (
+            f"pixel ({col}, {row}) differs from matplotlib's drawing outside any overlap")
+    browser.mouse("button_release", cx - 20, cy + 5, buttons=0)
+    assert browser.events.count("draw") == 1, "the release asks for the usual full redraw"
+    browser.mouse("motion_notify", cx, cy, buttons=0)
+    assert shown.dragged.blits == 5
+
+
+@pytest.mark.filterwarnings(r"ignore:Passing unrecognized arguments to super\(Toolbar\):DeprecationWarning")
+def test_a_press_off_the_3d_axes_or_with_the_toolbars_zoom_on_keeps_the_full_redraw(monkeypatch):
+    shown = turnable(two_row_figure())
+    browser = Browser(shown, monkeypatch)
+    flat = shown.figure.axes[0]
+    height = shown.figure.bbox.height
+    browser.mouse("button_press", flat.bbox.x0 + 5, height - flat.bbox.y1 + 5)
+    assert shown.dragged.axes is None
+    browser.mouse("button_release", flat.bbox.x0 + 5, height - flat.bbox.y1 + 5, buttons=0)
+    shown.canvas.toolbar.zoom()
+    ax = shown.figure.axes[1]
+    browser.mouse("button_press", (ax.bbox.x0 + ax.bbox.x1) / 2, height - (ax.bbox.y0 + ax.bbox.y1) / 2)
+    assert shown.dragged.axes is None, "zoom mode: matplotlib's own handling, full redraws"
