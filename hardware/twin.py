@@ -47,6 +47,8 @@ from .trajectory import Keyframes  # noqa: F401  (the module doctest plays keyfr
 DISPLAY_RATE_HZ = 30.0
 #: The display thread ends after this long without a reading (a loop that stopped by an error).
 IDLE_S = 2.0
+#: ... and after this long if the loop never calls at all (it failed before its first step).
+FIRST_READING_S = 60.0
 _Z = (0.0, 0.0, 1.0)
 
 
@@ -177,7 +179,8 @@ class Follower:
     """The callback :meth:`RigTwin.follow` returns: notes readings, shows the newest on a thread.
 
     Calling it (``follower(done, total)``) costs the control loop a few attribute writes and
-    waking an event; it never blocks. The display thread starts with the first reading, sends
+    waking an event; it never blocks. The display thread, started with the follower, waits for
+    the first reading, sends
     the newest reading at most once a ``period``, the final one at ``done == total``, and ends
     there (or after :data:`IDLE_S` without readings).
 
@@ -187,6 +190,8 @@ class Follower:
         Times the loop called back.
     shown : int
         Poses sent to the browser; ``readings - shown`` were dropped.
+    longest_call_s : float
+        The longest time, seconds, a call took: what the twin cost the control loop at most.
     """
 
     def __init__(self, twin: RigTwin, rig, period: float,
@@ -194,21 +199,26 @@ class Follower:
         self.twin, self.rig, self.period, self.clock = twin, rig, period, clock
         self.readings = 0
         self.shown = 0
+        self.longest_call_s = 0.0
         self._latest: dict[str, float] | None = None
         self._finished = False
         self._wake = threading.Event()
-        self._thread: threading.Thread | None = None
+        # Started here, not at the first reading: starting a thread waits for it to run, which
+        # on a busy machine took a whole control period (18 ms was measured) inside the loop.
+        self._thread = threading.Thread(target=self._run, name="rig-twin", daemon=True)
+        self._thread.start()
 
     def __call__(self, done: int, total: int) -> None:
+        start = time.perf_counter()
         self.readings += 1
         self._latest = self.rig.last_present
         self._finished = done >= total
-        if self._thread is None:
-            self._thread = threading.Thread(target=self._run, name="rig-twin", daemon=True)
-            self._thread.start()
         self._wake.set()
+        self.longest_call_s = max(self.longest_call_s, time.perf_counter() - start)
 
     def _run(self) -> None:
+        if not self._wake.wait(FIRST_READING_S):
+            return
         due = self.clock()
         while self._wake.wait(IDLE_S):
             self._wake.clear()
@@ -226,5 +236,5 @@ class Follower:
 
     def join(self, timeout: float) -> None:
         """Wait for the display thread to end (no-op before the first reading)."""
-        if self._thread is not None:
+        if self.readings:
             self._thread.join(timeout)

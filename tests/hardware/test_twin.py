@@ -80,6 +80,7 @@ def test_a_slow_browser_drops_readings_and_never_blocks_the_loop(monkeypatch):
         time.sleep(0.001)
     twin.wait()
     assert worst < 0.01, f"a callback took {worst * 1e3:.1f} ms while the twin was sending"
+    assert 0.0 < follower.longest_call_s <= worst, "the follower reports its own cost to the loop"
     assert follower.shown <= 200 * 0.002 / 0.05 + 3, "readings were queued, not dropped"
     assert twin.pan == pytest.approx(0.199), "the last reading is always shown"
 
