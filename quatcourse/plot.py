@@ -197,8 +197,9 @@ def animate(draw: Callable[[object, int], None], frames: int, *, fps: int = 15,
     """An animation stored in the notebook as an animated PNG, so it plays on GitHub too.
 
     ``draw(ax, i)`` draws frame ``i`` on a fresh axes. The frames are rendered with the Agg
-    backend and assembled by Pillow into one APNG, shown as an ``image/png`` output (which nbval
-    does not compare, and which GitHub, JupyterLab and every browser animate).
+    backend and assembled by Pillow into one APNG of 256 colours (one palette chosen from all the
+    frames), shown as an ``image/png`` output (which nbval does not compare, and which GitHub,
+    JupyterLab and every browser animate).
 
     Returns
     -------
@@ -217,9 +218,16 @@ def animate(draw: Callable[[object, int], None], frames: int, *, fps: int = 15,
         draw(ax, i)
         fig.canvas.draw()
         images.append(PILImage.fromarray(np.asarray(fig.canvas.buffer_rgba())).convert("RGB"))
+    # One palette of 256 colours for every frame, chosen from all of them (a figure has few
+    # colours but many antialiased shades): a third of the size of full-colour frames.
+    strip = PILImage.new("RGB", (images[0].width, images[0].height * len(images)))
+    for i, image in enumerate(images):
+        strip.paste(image, (0, i * image.height))
+    palette = strip.quantize(256)
+    frames_p = [image.quantize(palette=palette, dither=PILImage.Dither.NONE) for image in images]
     buf = io.BytesIO()
-    images[0].save(buf, format="PNG", save_all=True, append_images=images[1:],
-                   duration=int(1000 / fps), loop=0, optimize=True)
+    frames_p[0].save(buf, format="PNG", save_all=True, append_images=frames_p[1:],
+                     duration=int(1000 / fps), loop=0, optimize=True)
     return Image(data=buf.getvalue(), format="png")
 
 

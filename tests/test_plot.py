@@ -109,6 +109,23 @@ def test_animate_renders_every_frame_into_one_animated_png():
     assert b"acTL" in data, "an animated PNG carries an animation control chunk"
 
 
+def test_animate_keeps_every_frames_colours_in_its_one_palette():
+    from PIL import Image, ImageSequence
+
+    colours = ["tab:red", "tab:green", "tab:blue", "tab:purple"]     # one new colour per frame
+
+    def draw(ax, i):
+        ax.set_axis_off()
+        ax.fill([0, 1, 1, 0], [0, 0, 1, 1], color=colours[i])
+
+    shown = Image.open(io.BytesIO(plot.animate(draw, 4, projection=None).data))
+    assert shown.n_frames == 4
+    for i, frame in enumerate(ImageSequence.Iterator(shown)):
+        centre = frame.convert("RGB").getpixel((frame.width // 2, frame.height // 2))
+        expected = tuple(round(255 * c) for c in matplotlib.colors.to_rgb(colours[i]))
+        assert max(abs(a - b) for a, b in zip(centre, expected)) <= 3, (i, centre, expected)
+
+
 def test_animate_rotations_plays_the_given_rotations():
     q = batch.slerp([1.0, 0, 0, 0], QUARTER_Z.as_array(), np.linspace(0, 1, 3))
     image = plot.animate_rotations(list(q), fps=5, title="turn")
