@@ -188,6 +188,7 @@ function render({ model, el }) {
     drawCircle(sphere.getContext("2d"), sphere.width, r.circle);
     pathGeometry.setAttribute("position", new THREE.Float32BufferAttribute(r.path.flat(), 3));
     path.visible = r.path.length > 0;
+    el.dataset.pathPoints = String(r.path.length);   // for tools/browser_check.py
     redraw();
   }
 
