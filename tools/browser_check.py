@@ -7,19 +7,28 @@ committed ones), starts JupyterLab there on 127.0.0.1 with a token and a free po
 them in the system's Chromium (/usr/bin/chromium, driven by playwright; playwright's own browser
 download is never used). Then:
 
+Each notebook is opened alone, in a workspace of its own, after the previous one's kernel is
+shut down, and run once its kernel is idle. Then:
+
 1. notebook 04: runs every cell; drags the rotation explorer's aeroplane with the mouse and
    checks that the picture changed and that the quaternion the panel shows (computed by the
    kernel) changed; measures the redraw rate during the drag (frames the view drew per second,
-   each frame a new orientation) and drags an ipympl figure, checking that its camera turned;
-2. notebook 10: runs every cell; while ``Rig.play`` streams the tour in real time, counts the
-   poses the rig's twin receives per second; reads the rate the rig achieved from the cell's
-   output; drags the twin and checks that its camera turned;
+   each frame a new orientation); drags the 3-D axes of an ipympl figure, checks that its
+   camera turned and reports the pictures a second the kernel sent while dragged;
+2. notebook 08: runs every cell; drags the explorer that draws the slerp path from a second
+   orientation, and checks that it turned, its numbers followed and the path is drawn;
+3. notebook 10: runs every cell, then plays the live cell again with the twin's view up:
+   while ``Rig.play`` streams the tour in real time, counts the poses the twin receives per
+   second; reads from the cell's output the rate the rig achieved, what it said of its timing,
+   and the longest time the twin's callback took; if the rate was missed, plays the cell once
+   more and reports both; drags the twin and checks that its camera turned;
 
 and fails if the drag redraws under 30 frames per second, the twin updates under 20 times a
 second, the rig misses its rate, the browser logs an error, or the browser asks any host but
 127.0.0.1 for anything (every request is routed through a check that aborts and records it).
-Every wait has a timeout; JupyterLab is shut down however the run ends. Chromium runs at a lower
-priority than the kernel (:func:`niced_chromium`), as a live view should beside a control loop.
+Every wait has a timeout; JupyterLab is shut down however the run ends. The browser side runs
+at a lower priority than the kernel (:func:`lower_priority`), as a live view should beside a
+control loop.
 """
 
 from __future__ import annotations
@@ -50,7 +59,8 @@ MIN_TWIN_HZ = 20.0
 RIG_RATE_HZ = 50.0
 RIG_RATE_KEPT = 0.98
 RUN_TIMEOUT_S = 120.0
-LIVE_LINE = re.compile(r"(\d+) goals at ([\d.]+) Hz, (\d+) late; the twin showed (\d+) of (\d+) readings")
+LIVE_LINE = re.compile(r"(\d+) goals at ([\d.]+) Hz, (\d+) late; the twin showed (\d+) of (\d+) readings"
+                       r".*at most ([\d.]+) ms")
 
 
 def free_port() -> int:
@@ -65,7 +75,8 @@ def jupyterlab(folder: pathlib.Path):
     port, token = free_port(), secrets.token_hex(16)
     settings = folder / ".lab-settings"
     # No autosave; every cell in the page (JupyterLab 4 otherwise leaves cells out of view
-    # out of the page, so a view further down would never be drawn).
+    # out of the page, so a view further down would never be drawn); the notebook's own
+    # kernel started without asking (the dialog otherwise comes when another kernel runs).
     for plugin, values in [("docmanager-extension/plugin", {"autosave": False}),
                            ("notebook-extension/tracker", {"windowingMode": "none"})]:
         path = settings / "@jupyterlab" / f"{plugin}.jupyterlab-settings"
@@ -105,30 +116,58 @@ def jupyterlab(folder: pathlib.Path):
         log.close()
 
 
-def run_all(page, base: str, token: str, notebook: str) -> None:
-    """Open ``notebook`` and start running all its cells (Run > Run All Cells).
+def shut_down_kernels(base: str, token: str) -> None:
+    """End every session and its kernel (the previous notebook's), through the server's REST API."""
+    sessions = json.load(urllib.request.urlopen(f"{base}/api/sessions?token={token}", timeout=10))
+    for session in sessions:
+        request = urllib.request.Request(f"{base}/api/sessions/{session['id']}?token={token}",
+                                         method="DELETE")
+        urllib.request.urlopen(request, timeout=30).read()
 
-    JupyterLab may first ask which kernel to start; the dialog can come after the notebook
-    shows, so the run is checked to have started and retried after answering it.
+
+def run_all(page, base: str, token: str, notebook: str) -> None:
+    """Open ``notebook`` alone in a fresh workspace and run all its cells (Run > Run All Cells).
+
+    A workspace of its own, so JupyterLab does not reopen the notebook checked before it beside
+    this one (Run All would then go to whichever tab was current, and the cells of both would be
+    in the page); the run starts once this notebook's kernel is idle, and is checked to have
+    started.
     """
-    page.goto(f"{base}/lab/tree/{notebook}?token={token}", timeout=60_000)
-    page.locator(".jp-NotebookPanel .jp-Cell").first.wait_for(timeout=60_000)
+    shut_down_kernels(base, token)
+    workspace = notebook.split("_")[0]
+    page.goto(f"{base}/lab/workspaces/check-{workspace}/tree/{notebook}?token={token}", timeout=60_000)
+    panel = page.locator(".jp-NotebookPanel")
+    panel.locator(".jp-Cell").first.wait_for(timeout=60_000)
+    if panel.count() != 1:
+        raise RuntimeError(f"{panel.count()} notebooks are open, expected {notebook} alone")
+    kernel_idle(page, base, token, notebook)
+    # Run All before the page is connected to the kernel only clears the prompts; so once the
+    # server has the kernel idle, run, and run again if no cell was queued ([*]) after a while.
     for _ in range(4):
-        select = page.locator(".jp-Dialog button", has_text="Select")
-        if select.count():
-            select.first.click()
-        with contextlib.suppress(PlaywrightTimeout):
-            page.locator(".jp-StatusBar-Item", has_text="Idle").first.wait_for(timeout=30_000)
         page.locator(".lm-MenuBar-item", has_text="Run").first.click()
-        item = page.locator('.lm-Menu-item[data-command="runmenu:run-all"]')
+        page.locator('.lm-Menu-item[data-command="runmenu:run-all"]').click(timeout=10_000)
         with contextlib.suppress(PlaywrightTimeout):
-            item.click(timeout=5_000)
             page.wait_for_function(
                 "() => [...document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt')]"
-                ".some((p) => p.textContent.includes('*'))", timeout=10_000)
+                ".some((p) => p.textContent.includes('*'))", timeout=15_000)
             return
-        page.keyboard.press("Escape")
     raise RuntimeError(f"could not start running {notebook}")
+
+
+def kernel_idle(page, base: str, token: str, notebook: str, timeout_s: float = 60.0) -> None:
+    """Wait until the server has ``notebook``'s kernel started and idle.
+
+    It waits in ``page.wait_for_timeout``, never ``time.sleep``: the page's requests pass
+    through this process (the route that keeps them on the machine), and playwright serves
+    them only while it is called, so a sleep here would hold up the page's own kernel start.
+    """
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        sessions = json.load(urllib.request.urlopen(f"{base}/api/sessions?token={token}", timeout=10))
+        if any(s["path"].endswith(notebook) and s["kernel"]["execution_state"] == "idle" for s in sessions):
+            return
+        page.wait_for_timeout(300)
+    raise RuntimeError(f"{notebook}'s kernel did not start in {timeout_s:.0f} s")
 
 
 def wait_until_done(page, timeout_s: float = RUN_TIMEOUT_S) -> None:
@@ -140,16 +179,18 @@ def wait_until_done(page, timeout_s: float = RUN_TIMEOUT_S) -> None:
         }""", timeout=timeout_s * 1000)
 
 
-def drag(page, box, duration_s: float = 1.5, dx: float = 120.0, dy: float = 50.0) -> float:
-    """Drag across ``box`` for ``duration_s`` with a move every 8 ms; returns the seconds taken."""
-    x0, y0 = box["x"] + box["width"] * 0.35, box["y"] + box["height"] * 0.4
+def drag(page, box, duration_s: float = 1.5, dx: float = 120.0, dy: float = 50.0,
+         at: tuple[float, float] = (0.35, 0.4)) -> float:
+    """Drag across ``box`` from ``at`` (fractions of its width and height) by ``dx``, ``dy`` pixels
+    for ``duration_s`` with a move every 8 ms; returns the seconds taken."""
+    x0, y0 = box["x"] + box["width"] * at[0], box["y"] + box["height"] * at[1]
     page.mouse.move(x0, y0)
     page.mouse.down()
     start = time.perf_counter()
     while (elapsed := time.perf_counter() - start) < duration_s:
         f = elapsed / duration_s
         page.mouse.move(x0 + dx * f, y0 + dy * f)
-        time.sleep(0.008)
+        page.wait_for_timeout(8)
     page.mouse.up()
     return time.perf_counter() - start
 
@@ -158,7 +199,7 @@ def frames(view) -> int:
     return int(view.get_attribute("data-frames") or 0)
 
 
-def check_explorer_and_ipympl(page, base: str, token: str, results: dict, binary_frames: list) -> None:
+def check_explorer_and_ipympl(page, base: str, token: str, results: dict) -> None:
     run_all(page, base, token, "04_quaternions.ipynb")
     view = page.locator(".qc-explorer-view").first
     view.locator("canvas.qc-view").wait_for(timeout=90_000)
@@ -179,18 +220,50 @@ def check_explorer_and_ipympl(page, base: str, token: str, results: dict, binary
     print(f"explorer: q [{before_q}] -> [{after_q}]; {drawn} frames in {seconds:.2f} s of drag, "
           f"{results['drag_fps']:.0f} fps (the page offered {results['page_fps']:.0f} frames a second)")
 
+    # The double cover's figure: a circle (2-D) on the left of each row, a 3-D frame on the
+    # right; the drag starts inside the top row's 3-D axes and stays in it (matplotlib turns
+    # a 3-D axes only while the pointer is over it).
     figure = page.locator(".jupyter-matplotlib-canvas-div").first
     figure.scroll_into_view_if_needed()
     figure.wait_for(timeout=30_000)
     page.wait_for_timeout(1000)                     # its first picture from the kernel
-    before = figure.screenshot()
-    pictures = len(binary_frames)
-    seconds = drag(page, figure.bounding_box(), duration_s=1.5, dx=80.0, dy=20.0)
-    page.wait_for_timeout(1500)                     # the last frame from the kernel
-    results["ipympl_fps"] = (len(binary_frames) - pictures) / (seconds + 1.5)
-    results["ipympl_view_turned"] = figure.screenshot() != before
-    print(f"ipympl figure: camera turned {results['ipympl_view_turned']}, "
-          f"{results['ipympl_fps']:.0f} redraws a second while dragged (drawn by the kernel)")
+    picture = figure.locator("canvas").first
+    before = picture.screenshot()
+    pictures, moves, seconds = page.evaluate(SCRIPTED_IPYMPL_DRAG, figure.element_handle())
+    page.wait_for_timeout(1000)                     # the last pictures from the kernel
+    results["ipympl_fps"] = pictures / seconds
+    scripted = picture.screenshot()
+    box = figure.bounding_box()
+    drag(page, box, duration_s=1.0, dx=-80.0, dy=-20.0, at=IPYMPL_3D_AXES)   # and with the mouse
+    page.wait_for_timeout(1000)
+    results["ipympl_view_turned"] = before != scripted != picture.screenshot()
+    print(f"ipympl figure: camera turned {results['ipympl_view_turned']}, {pictures} pictures from "
+          f"the kernel drawn in {seconds:.2f} s of drag ({moves} mouse moves), "
+          f"{results['ipympl_fps']:.0f} a second")
+
+
+def check_slerp_path(page, base: str, token: str, results: dict) -> None:
+    """Notebook 08's explorer with a second orientation: the slerp path is drawn and follows a drag."""
+    run_all(page, base, token, "08_interpolation.ipynb")
+    view = page.locator(".qc-explorer-view").first
+    view.locator("canvas.qc-view").wait_for(timeout=90_000)
+    wait_until_done(page)
+    view.scroll_into_view_if_needed()
+    shown = view.locator(".qc-quaternion")
+    before_q, before_png = shown.inner_text(), view.locator("canvas.qc-view").screenshot()
+    drag(page, view.locator("canvas.qc-view").bounding_box(), duration_s=1.0)
+    page.wait_for_function("([el, q]) => el.querySelector('.qc-quaternion').textContent !== q",
+                           arg=[view.element_handle(), before_q], timeout=10_000)
+    page.wait_for_timeout(300)
+    results["path_points"] = int(view.get_attribute("data-path-points") or 0)
+    results["path_view_turned"] = view.locator("canvas.qc-view").screenshot() != before_png
+    print(f"slerp path (notebook 08): q [{before_q}] -> [{shown.inner_text()}], the path drawn with "
+          f"{results['path_points']} points, picture changed {results['path_view_turned']}")
+
+
+PROMPTS = ("() => [...document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt')]"
+           ".map((p) => p.textContent).join(' ')")
+DIALOGS = "() => [...document.querySelectorAll('.jp-Dialog')].map((d) => d.innerText).join(' | ')"
 
 
 def twin_cell_state(page) -> str:
@@ -212,32 +285,59 @@ def check_twin(page, base: str, token: str, results: dict) -> None:
     try:
         view.wait_for(timeout=90_000)
     except PlaywrightTimeout:
-        # Seen now and then here (about 1 run in 5): see the note in .ci/run.
         print(f"the twin's view did not appear: {twin_cell_state(page)}", file=sys.stderr)
         raise
-    samples = []                                    # (time, poses received) while the rig plays
-    deadline = time.monotonic() + RUN_TIMEOUT_S
-    output = page.locator(".jp-OutputArea-output", has_text="the twin showed")
-    while output.count() == 0 and time.monotonic() < deadline:
-        samples.append((time.monotonic(), int(view.get_attribute("data-updates") or 0)))
-        time.sleep(0.05)
-    moving = [(t, n) for (t, n), (_, before) in zip(samples[1:], samples) if n != before]
-    if len(moving) < 2:
-        raise AssertionError(f"the twin received no stream of poses: {samples[-3:]}")
-    (t0, n0), (t1, n1) = moving[0], moving[-1]
-    results["twin_hz"] = (n1 - n0) / (t1 - t0)
-    line = LIVE_LINE.search(output.first.inner_text())
-    steps, rate, late, shown, readings = line.groups()
-    results["rig_hz"], results["rig_late"] = float(rate), int(late)
-    print(f"twin: {n1 - n0} poses in {t1 - t0:.2f} s, {results['twin_hz']:.0f} a second in the browser; "
-          f"the rig: {steps} goals at {rate} Hz, {late} late; the twin showed {shown} of {readings} readings")
+    live = page.locator(".jp-CodeCell", has_text="live = rig.play").first
     wait_until_done(page)
+    # The live cell is played again, now that the page is idle and the twin's view is up (in
+    # Run All the kernel may reach the cell before the browser has drawn the view). This
+    # two-core virtual machine stops now and then for about 0.1 s (the rig says so: "this
+    # computer stalled"): if the rate is missed, the cell is played once more and both plays
+    # are reported. A twin that slowed the loop would miss it on every play.
+    for attempt in range(2):
+        if attempt:
+            results["first_play"] = results["rig_line"]
+        live.locator(".jp-InputArea-editor").click()
+        page.keyboard.press("Control+Enter")
+        measure_live(page, view, live, results)
+        if results["rig_hz"] >= RIG_RATE_KEPT * RIG_RATE_HZ:
+            break
     view.scroll_into_view_if_needed()
     canvas = view.locator("canvas").first
     before = canvas.screenshot()
     drag(page, canvas.bounding_box(), duration_s=0.8)
     page.wait_for_timeout(200)
     results["twin_view_turned"] = canvas.screenshot() != before
+
+
+def measure_live(page, view, live, results: dict) -> None:
+    """While notebook 10's live cell plays, count the poses the twin receives a second; read
+    the rate the rig achieved, what it said of its timing, and what the twin cost the loop."""
+    prompt = live.locator(".jp-InputArea-prompt")
+    page.wait_for_function("(p) => p.textContent.includes('*')", arg=prompt.element_handle(),
+                           timeout=30_000, polling=20)     # queued or running
+    samples = []                                    # (time, poses received) while the rig plays
+    deadline = time.monotonic() + RUN_TIMEOUT_S
+    while "*" in prompt.inner_text() and time.monotonic() < deadline:
+        samples.append((time.monotonic(), int(view.get_attribute("data-updates") or 0)))
+        page.wait_for_timeout(50)
+    output = live.locator(".jp-OutputArea-output", has_text="the twin showed")
+    moving = [(t, n) for (t, n), (_, before) in zip(samples[1:], samples) if n != before]
+    if len(moving) < 2:
+        raise AssertionError(f"the twin received no stream of poses: {samples[-3:]}")
+    (t0, n0), (t1, n1) = moving[0], moving[-1]
+    results["twin_hz"] = (n1 - n0) / (t1 - t0)
+    results["twin_line"] = f"{n1 - n0} poses in {t1 - t0:.2f} s, {results['twin_hz']:.0f} a second"
+    page.wait_for_function("(p) => /\\[\\d+\\]/.test(p.textContent)", arg=prompt.element_handle(),
+                           timeout=RUN_TIMEOUT_S * 1000)
+    text = output.first.inner_text()                # with what the rig said of its timing
+    steps, rate, late, shown, readings, cost_ms = LIVE_LINE.search(text).groups()
+    results["rig_hz"], results["rig_late"] = float(rate), int(late)
+    said = "".join(f"; {s.strip()}" for s in text.splitlines()[1:] if s.strip())
+    results["rig_line"] = f"{steps} goals at {rate} Hz, {late} late{said}"
+    results["twin_cost_ms"] = float(cost_ms)
+    print(f"twin: {results['twin_line']} in the browser; the rig: {results['rig_line']}; "
+          f"the twin showed {shown} of {readings} readings and cost the loop at most {cost_ms} ms a reading")
 
 
 #: A drag of the explorer's aeroplane scripted in the page: the pointer moves on at every
@@ -273,19 +373,60 @@ SCRIPTED_DRAG = """async (el) => {
 }"""
 
 
-def niced_chromium(folder: pathlib.Path) -> pathlib.Path:
-    """A wrapper that starts Chromium at a lower priority (``nice -n 10``), its renderers too.
+#: The same for an ipympl figure, with mouse events (ipympl's canvas listens to those) on its
+#: top canvas every 8 ms for 2 s (not at animation frames: those are what the explorer's rate
+#: measures; here it is the kernel's pictures). ipympl passes a move on at most every
+#: ``pan_zoom_throttle`` ms; the kernel draws a picture for each
+#: (:class:`quatcourse.explorer.DraggedAxesRedraw`) and sends it as a PNG: the pictures that
+#: reach the page during the drag are its redraw rate. The drag starts at ``IPYMPL_3D_AXES``
+#: (fractions of the figure's width and height), inside the 3-D axes of notebook 04's first
+#: turnable figure.
+IPYMPL_3D_AXES = (0.72, 0.22)
+SCRIPTED_IPYMPL_DRAG = """async (div) => {
+  const canvases = div.querySelectorAll("canvas");
+  const top = canvases[canvases.length - 1];
+  const r = top.getBoundingClientRect();
+  const x0 = r.left + AT_X * r.width, y0 = r.top + AT_Y * r.height;
+  const send = (type, x, y) => top.dispatchEvent(new MouseEvent(type, {
+    clientX: x, clientY: y, button: 0, buttons: type === "mouseup" ? 0 : 1, bubbles: true}));
+  // Each picture from the kernel reaches the page as a PNG that ipympl loads into an image
+  // (a blob: URL): count those. (The page then paints it at its own frame rate.)
+  const src = Object.getOwnPropertyDescriptor(HTMLImageElement.prototype, "src");
+  let pictures = 0;
+  Object.defineProperty(HTMLImageElement.prototype, "src", {
+    configurable: true, get() { return src.get.call(this); },
+    set(value) { if (String(value).startsWith("blob:")) pictures += 1; src.set.call(this, value); }});
+  send("mousedown", x0, y0);
+  const start = performance.now();
+  let moves = 0;
+  try {
+    await new Promise((done) => {
+      const timer = setInterval(() => {
+        const f = (performance.now() - start) / 2000;
+        if (f >= 1) { clearInterval(timer); return done(); }
+        moves += 1;
+        send("mousemove", x0 - 60 * f, y0 + 25 * f);
+      }, 8);
+    });
+  } finally {
+    Object.defineProperty(HTMLImageElement.prototype, "src", src);
+  }
+  send("mouseup", x0 - 60, y0 + 25);
+  return [pictures, moves, (performance.now() - start) / 1000];
+}""".replace("AT_X", str(IPYMPL_3D_AXES[0])).replace("AT_Y", str(IPYMPL_3D_AXES[1]))
 
-    On a rig the control loop comes first and the live view takes what is left; on this
-    two-core machine Chromium, drawing WebGL in software (SwiftShader), would otherwise take
-    the kernel's core now and then for longer than a control period, and the rig's rate would
-    measure the test machine, not the twin. The priority is inherited by every process
-    Chromium starts.
+
+def lower_priority(niceness: int = 10) -> None:
+    """Run this process, and all it starts from now on, ``niceness`` below the kernel.
+
+    Called once JupyterLab (and so every kernel it starts) runs at the normal priority: the
+    browser check, playwright's driver and Chromium with its renderers (which draw WebGL in
+    software, SwiftShader) then take what the kernel leaves. On a rig the control loop comes
+    first and a live view takes the rest; on this two-core machine the browser side would
+    otherwise take the kernel's core now and then for longer than a control period, and the
+    rig's rate would measure the test machine, not the twin.
     """
-    wrapper = folder / "chromium-niced"
-    wrapper.write_text(f'#!/bin/sh\nexec nice -n 10 {CHROMIUM} "$@"\n')
-    wrapper.chmod(0o755)
-    return wrapper
+    os.nice(niceness)
 
 
 def main() -> int:
@@ -298,45 +439,51 @@ def main() -> int:
     start = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="quatcourse-browser-") as tmp:
         folder = pathlib.Path(tmp)
-        for notebook in ("04_quaternions.ipynb", "10_gimbal_rig.ipynb"):
+        for notebook in ("04_quaternions.ipynb", "08_interpolation.ipynb", "10_gimbal_rig.ipynb"):
             shutil.copy(ROOT / "notebooks" / notebook, folder / notebook)
-        with jupyterlab(folder) as (base, token), sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=str(niced_chromium(folder)), headless=True, args=[
-                "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-                "--ignore-gpu-blocklist", "--disable-background-networking", "--no-first-run",
-                "--disable-gpu-vsync", "--disable-frame-rate-limit"])
-            try:
-                context = browser.new_context(viewport={"width": 1400, "height": 1000})
-
-                def route(r):
-                    host = urlparse(r.request.url).hostname
-                    if host in ("127.0.0.1", None) or r.request.url.startswith(("data:", "blob:")):
-                        r.continue_()
-                    else:
-                        off_machine.append(r.request.url)
-                        r.abort()
-
-                context.route("**/*", route)
-                page = context.new_page()
-                page.set_default_timeout(60_000)
-                page.on("console", lambda m: errors.append(f"{m.text} {m.location} {m.args}")
-                        if m.type == "error" else None)
-                page.on("pageerror", lambda e: errors.append(str(e)))
-                binary_frames: list[float] = []        # ipympl's pictures come as binary messages
-                page.on("websocket", lambda ws: ws.on(
-                    "framereceived", lambda f: binary_frames.append(time.monotonic())
-                    if isinstance(f, bytes) else None))
+        with jupyterlab(folder) as (base, token):
+            lower_priority()
+            with sync_playwright() as p:
+                browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=[
+                    "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+                    "--ignore-gpu-blocklist", "--disable-background-networking", "--no-first-run",
+                    "--disable-gpu-vsync", "--disable-frame-rate-limit"])
                 try:
-                    check_explorer_and_ipympl(page, base, token, results, binary_frames)
-                    check_twin(page, base, token, results)
-                except Exception:
-                    shot = pathlib.Path(tempfile.gettempdir()) / "quatcourse-browser-failure.png"
-                    page.screenshot(path=str(shot))
-                    print(f"the page at the failure: {shot}; console errors:",
-                          errors, "requests off the machine:", off_machine, file=sys.stderr)
-                    raise
-            finally:
-                browser.close()
+                    context = browser.new_context(viewport={"width": 1400, "height": 1000})
+
+                    def route(r):
+                        host = urlparse(r.request.url).hostname
+                        if host in ("127.0.0.1", None) or r.request.url.startswith(("data:", "blob:")):
+                            r.continue_()
+                        else:
+                            off_machine.append(r.request.url)
+                            r.abort()
+
+                    context.route("**/*", route)
+                    page = context.new_page()
+                    page.set_default_timeout(60_000)
+                    page.on("console", lambda m: errors.append(f"{m.text} {m.location} {m.args}")
+                            if m.type == "error" else None)
+                    console: list[str] = []                # everything, for a failure's report
+                    page.on("console", lambda m: console.append(f"{m.type}: {m.text[:300]}"))
+                    page.on("pageerror", lambda e: errors.append(str(e)))
+                    try:
+                        check_explorer_and_ipympl(page, base, token, results)
+                        check_slerp_path(page, base, token, results)
+                        check_twin(page, base, token, results)
+                    except Exception:
+                        shot = pathlib.Path(tempfile.gettempdir()) / "quatcourse-browser-failure.png"
+                        page.screenshot(path=str(shot))
+                        print("the page's last console messages:", *console[-20:], sep="\n  ",
+                              file=sys.stderr)
+                        with contextlib.suppress(Exception):
+                            print("prompts:", page.evaluate(PROMPTS), "\ndialogs:", page.evaluate(DIALOGS),
+                                  file=sys.stderr)
+                        print(f"the page at the failure: {shot}; console errors:",
+                              errors, "requests off the machine:", off_machine, file=sys.stderr)
+                        raise
+                finally:
+                    browser.close()
     failures = []
     if not results.get("explorer_view_turned"):
         failures.append("the explorer's picture did not change when dragged")
@@ -345,6 +492,10 @@ def main() -> int:
         failures.append("the explorer's quaternion did not change when dragged")
     if not results.get("ipympl_view_turned"):
         failures.append("the ipympl figure did not turn when dragged")
+    if not results.get("path_view_turned"):
+        failures.append("notebook 08's explorer did not change when dragged")
+    if results.get("path_points", 0) < 2:
+        failures.append("notebook 08's explorer drew no slerp path")
     if not results.get("twin_view_turned"):
         failures.append("the twin's camera did not turn when dragged")
     if results.get("drag_fps", 0.0) < MIN_DRAG_FPS:
@@ -359,7 +510,9 @@ def main() -> int:
     failures += [f"a request off the machine: {u}" for u in off_machine]
     print(f"drag {results.get('drag_fps', 0):.0f} fps (three.js explorer), "
           f"ipympl {results.get('ipympl_fps', 0):.0f} redraws/s, twin {results.get('twin_hz', 0):.0f} Hz, "
-          f"rig {results.get('rig_hz', 0)} Hz ({results.get('rig_late', '?')} late steps); "
+          f"rig {results.get('rig_hz', 0)} Hz ({results.get('rig_late', '?')} late steps"
+          + (f"; played twice, the first: {results['first_play']}" if "first_play" in results else "")
+          + f"), the twin's cost to the loop {results.get('twin_cost_ms', '?')} ms a reading; "
           f"{len(errors)} console errors, {len(off_machine)} requests off the machine; "
           f"{time.monotonic() - start:.0f} s")
     for failure in failures:
