@@ -45,6 +45,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import traceback
 import urllib.request
 from urllib.parse import urlparse
 
@@ -472,15 +473,17 @@ def main() -> int:
                         check_slerp_path(page, base, token, results)
                         check_twin(page, base, token, results)
                     except Exception:
-                        shot = pathlib.Path(tempfile.gettempdir()) / "quatcourse-browser-failure.png"
-                        page.screenshot(path=str(shot))
-                        print("the page's last console messages:", *console[-20:], sep="\n  ",
+                        traceback.print_exc()           # first: the page may no longer answer
+                        print(f"after {time.monotonic() - start:.0f} s; measured so far: {results}; "
+                              f"console errors: {errors}; requests off the machine: {off_machine}",
+                              "\nthe page's last console messages:", *console[-20:], sep="\n  ",
                               file=sys.stderr)
+                        shot = pathlib.Path(tempfile.gettempdir()) / "quatcourse-browser-failure.png"
                         with contextlib.suppress(Exception):
+                            page.screenshot(path=str(shot), timeout=15_000)
+                            print(f"the page at the failure: {shot}", file=sys.stderr)
                             print("prompts:", page.evaluate(PROMPTS), "\ndialogs:", page.evaluate(DIALOGS),
                                   file=sys.stderr)
-                        print(f"the page at the failure: {shot}; console errors:",
-                              errors, "requests off the machine:", off_machine, file=sys.stderr)
                         raise
                 finally:
                     browser.close()
