@@ -196,18 +196,27 @@ def drag(page, box, duration_s: float = 1.5, dx: float = 120.0, dy: float = 50.0
     return time.perf_counter() - start
 
 
-def frames(view) -> int:
-    return int(view.get_attribute("data-frames") or 0)
-
-
-def check_explorer_and_ipympl(page, base: str, token: str, results: dict) -> None:
-    run_all(page, base, token, "04_quaternions.ipynb")
+def run_to_explorer(page, base: str, token: str, notebook: str):
+    """Run ``notebook`` and bring its first explorer into view; returns the view and its ``q``."""
+    run_all(page, base, token, notebook)
     view = page.locator(".qc-explorer-view").first
     view.locator("canvas.qc-view").wait_for(timeout=90_000)
     wait_until_done(page)
     view.scroll_into_view_if_needed()
     shown = view.locator(".qc-quaternion")
     shown.wait_for(timeout=30_000)
+    return view, shown
+
+
+def drag_explorer(page, view, before_q: str, duration_s: float = 1.5) -> None:
+    """Drag the explorer's aeroplane with the mouse and wait for the panel's ``q`` to change."""
+    drag(page, view.locator("canvas.qc-view").bounding_box(), duration_s=duration_s)
+    page.wait_for_function("([el, q]) => el.querySelector('.qc-quaternion').textContent !== q",
+                           arg=[view.element_handle(), before_q], timeout=10_000)
+
+
+def check_explorer_and_ipympl(page, base: str, token: str, results: dict) -> None:
+    view, shown = run_to_explorer(page, base, token, "04_quaternions.ipynb")
     before_q, before_png = shown.inner_text(), view.locator("canvas.qc-view").screenshot()
     # A drag of 1.5 s measures the view, and also whatever else this two-core machine is doing
     # at that moment (in CI it runs right after make test, on two cores): up to three
@@ -222,9 +231,7 @@ def check_explorer_and_ipympl(page, base: str, token: str, results: dict) -> Non
     results["drag_fps"], results["page_fps"] = attempts[-1], offered / seconds
     if len(attempts) > 1:
         results["drag_attempts"] = [round(a) for a in attempts]
-    drag(page, view.locator("canvas.qc-view").bounding_box())    # and with the mouse itself
-    page.wait_for_function("([el, q]) => el.querySelector('.qc-quaternion').textContent !== q",
-                           arg=[view.element_handle(), before_q], timeout=10_000)
+    drag_explorer(page, view, before_q)                           # and with the mouse itself
     after_q = shown.inner_text()
     results["explorer_view_turned"] = view.locator("canvas.qc-view").screenshot() != before_png
     results["explorer_quaternion"] = (before_q, after_q)
@@ -255,16 +262,9 @@ def check_explorer_and_ipympl(page, base: str, token: str, results: dict) -> Non
 
 def check_slerp_path(page, base: str, token: str, results: dict) -> None:
     """Notebook 08's explorer with a second orientation: the slerp path is drawn and follows a drag."""
-    run_all(page, base, token, "08_interpolation.ipynb")
-    view = page.locator(".qc-explorer-view").first
-    view.locator("canvas.qc-view").wait_for(timeout=90_000)
-    wait_until_done(page)
-    view.scroll_into_view_if_needed()
-    shown = view.locator(".qc-quaternion")
+    view, shown = run_to_explorer(page, base, token, "08_interpolation.ipynb")
     before_q, before_png = shown.inner_text(), view.locator("canvas.qc-view").screenshot()
-    drag(page, view.locator("canvas.qc-view").bounding_box(), duration_s=1.0)
-    page.wait_for_function("([el, q]) => el.querySelector('.qc-quaternion').textContent !== q",
-                           arg=[view.element_handle(), before_q], timeout=10_000)
+    drag_explorer(page, view, before_q, duration_s=1.0)
     page.wait_for_timeout(300)
     results["path_points"] = int(view.get_attribute("data-path-points") or 0)
     results["path_view_turned"] = view.locator("canvas.qc-view").screenshot() != before_png
