@@ -180,9 +180,9 @@ class Follower:
 
     Calling it (``follower(done, total)``) costs the control loop a few attribute writes and
     waking an event; it never blocks. The display thread, started with the follower, waits for
-    the first reading, sends
-    the newest reading at most once a ``period``, the final one at ``done == total``, and ends
-    there (or after :data:`IDLE_S` without readings).
+    the first reading (at most :data:`FIRST_READING_S`), sends the newest reading at most once
+    a ``period``, the final one at ``done == total``, and ends there (or after :data:`IDLE_S`
+    without readings).
 
     Attributes
     ----------

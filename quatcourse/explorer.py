@@ -357,6 +357,13 @@ class DraggedAxesRedraw:
     ----------
     canvas : ipympl.backend_nbagg.Canvas
         Its ``draw_idle`` is wrapped; the press and release are ``mpl_connect`` ed.
+
+    Attributes
+    ----------
+    axes : mpl_toolkits.mplot3d.axes3d.Axes3D or None
+        The axes being dragged, None between drags.
+    blits : int
+        Pictures sent by redrawing the dragged axes alone (counted for the tests).
     """
 
     def __init__(self, canvas) -> None:
