@@ -427,6 +427,20 @@ SCRIPTED_IPYMPL_DRAG = """async (div) => {
 }""".replace("AT_X", str(IPYMPL_3D_AXES[0])).replace("AT_Y", str(IPYMPL_3D_AXES[1]))
 
 
+def machine_state() -> str:
+    """What the machine is doing (for a failure's report): load, pressure, the busiest threads."""
+    said = [f"load {os.getloadavg()}"]
+    for kind in ("cpu", "memory", "io"):
+        with contextlib.suppress(OSError):
+            pressure = pathlib.Path(f"/proc/pressure/{kind}").read_text()
+            said.append(f"{kind} pressure: " + pressure.replace("\n", "; "))
+    with contextlib.suppress(OSError, subprocess.SubprocessError):
+        threads = subprocess.run(["ps", "-eLo", "pid,tid,ni,stat,pcpu,wchan:20,comm", "--sort=-pcpu"],
+                                 capture_output=True, text=True, timeout=10).stdout.splitlines()
+        said += threads[:15]
+    return "\n".join(said)
+
+
 def lower_priority(niceness: int = 10) -> None:
     """Run this process, and all it starts from now on, ``niceness`` below the kernel.
 
@@ -488,6 +502,7 @@ def main() -> int:
                               f"console errors: {errors}; requests off the machine: {off_machine}",
                               "\nthe page's last console messages:", *console[-20:], sep="\n  ",
                               file=sys.stderr)
+                        print("the machine at the failure:", machine_state(), sep="\n", file=sys.stderr)
                         shot = pathlib.Path(tempfile.gettempdir()) / "quatcourse-browser-failure.png"
                         with contextlib.suppress(Exception):
                             page.screenshot(path=str(shot), timeout=15_000)
