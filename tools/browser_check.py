@@ -117,10 +117,14 @@ def jupyterlab(folder: pathlib.Path):
         log.close()
 
 
+def sessions(base: str, token: str) -> list[dict]:
+    """The server's sessions (notebook path and kernel state each), from its REST API."""
+    return json.load(urllib.request.urlopen(f"{base}/api/sessions?token={token}", timeout=10))
+
+
 def shut_down_kernels(base: str, token: str) -> None:
     """End every session and its kernel (the previous notebook's), through the server's REST API."""
-    sessions = json.load(urllib.request.urlopen(f"{base}/api/sessions?token={token}", timeout=10))
-    for session in sessions:
+    for session in sessions(base, token):
         request = urllib.request.Request(f"{base}/api/sessions/{session['id']}?token={token}",
                                          method="DELETE")
         urllib.request.urlopen(request, timeout=30).read()
@@ -164,8 +168,8 @@ def kernel_idle(page, base: str, token: str, notebook: str, timeout_s: float = 6
     """
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        sessions = json.load(urllib.request.urlopen(f"{base}/api/sessions?token={token}", timeout=10))
-        if any(s["path"].endswith(notebook) and s["kernel"]["execution_state"] == "idle" for s in sessions):
+        if any(s["path"].endswith(notebook) and s["kernel"]["execution_state"] == "idle"
+               for s in sessions(base, token)):
             return
         page.wait_for_timeout(300)
     raise RuntimeError(f"{notebook}'s kernel did not start in {timeout_s:.0f} s")
