@@ -50,7 +50,8 @@ def esm(script: pathlib.Path) -> str:
 
     three.js is imported once per page from a Blob of the vendored module (every widget on the
     page shares it) and handed to the script as ``THREE``; ``static/view.js`` gives it
-    ``toThree`` and ``drawer`` (the once-per-frame redraw); the script ``export default`` s the
+    ``toThree``, ``drawer`` (the once-per-frame redraw) and ``viewRenderer`` (the WebGL
+    renderer every view sets up alike); the script ``export default`` s the
     anywidget ``{render}`` object.
 
     Parameters

@@ -1,7 +1,7 @@
-// The rig's live twin (hardware.twin.RigTwin). THREE is three.js, and toThree and drawer come
-// from view.js: the module prelude quatcourse.explorer.esm writes before this file. Python computes the pose (yoke and
-// head quaternions [w, x, y, z], line of sight); this only draws it, once per animation frame
-// at most, and orbits the camera when dragged.
+// The rig's live twin (hardware.twin.RigTwin). THREE is three.js, and toThree, drawer and
+// viewRenderer come from view.js: the module prelude quatcourse.explorer.esm writes before
+// this file. Python computes the pose (yoke and head quaternions [w, x, y, z], line of sight);
+// this only draws it, once per animation frame at most, and orbits the camera when dragged.
 
 function box(w, d, h, colour) {
   return new THREE.Mesh(new THREE.BoxGeometry(w, d, h), new THREE.MeshLambertMaterial({ color: colour }));
@@ -10,10 +10,7 @@ function box(w, d, h, colour) {
 function render({ model, el }) {
   el.classList.add("qc-twin-view");   // for tools/browser_check.py
   const size = 360;
-  const renderer = new THREE.WebGLRenderer({ antialias: true });
-  renderer.setPixelRatio(1);
-  renderer.setSize(size, size);
-  renderer.setClearColor(0xffffff);
+  const renderer = viewRenderer(size);
   const canvas = renderer.domElement;
   canvas.style.cssText = "border: 1px solid #ccc; cursor: grab; touch-action: none;";
   el.appendChild(canvas);

@@ -1,6 +1,6 @@
 // The rotation explorer's view (quatcourse.explorer.RotationExplorer). THREE is three.js, and
-// toThree and drawer come from view.js: the module prelude quatcourse.explorer.esm writes
-// before this file.
+// toThree, drawer and viewRenderer come from view.js: the module prelude
+// quatcourse.explorer.esm writes before this file.
 //
 // The browser only draws and reports the drag: the arcball turns the aeroplane at once (so the
 // drag feels physical) and sends the new quaternion [w, x, y, z] to Python, 20 times a second
@@ -102,10 +102,7 @@ function render({ model, el }) {
   el.appendChild(root);
 
   const size = 340;
-  const renderer = new THREE.WebGLRenderer({ antialias: true });
-  renderer.setPixelRatio(1);
-  renderer.setSize(size, size);
-  renderer.setClearColor(0xffffff);
+  const renderer = viewRenderer(size);
   const canvas = renderer.domElement;
   canvas.className = "qc-view";
   root.appendChild(canvas);

@@ -22,3 +22,12 @@ function drawer(renderer, scene, camera, el, model) {
     if (!queued) { queued = true; requestAnimationFrame(draw); }
   };
 }
+
+// A square WebGL view of `size` pixels on white, one canvas pixel per CSS pixel.
+function viewRenderer(size) {
+  const renderer = new THREE.WebGLRenderer({ antialias: true });
+  renderer.setPixelRatio(1);
+  renderer.setSize(size, size);
+  renderer.setClearColor(0xffffff);
+  return renderer;
+}
