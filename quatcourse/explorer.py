@@ -8,8 +8,11 @@ code are radians (the explorer *shows* degrees, and reads the angle a student ty
   angles, and its point on the great circle of the unit 3-sphere through 1 and its axis, with
   ``-q`` opposite; type a quaternion, or an axis and an angle, and it goes there; give it a
   second orientation and it draws the slerp path between them.
-- :func:`turnable` shows a matplotlib figure as an `ipympl <https://matplotlib.org/ipympl/>`_
-  canvas, so its 3-D axes orbit with the mouse, with one PNG of it beside for static viewers.
+- :func:`turnable` shows a matplotlib figure whose 3-D axes orbit with the mouse, with one PNG of
+  it beside for static viewers. The kernel draws the figure with matplotlib's own WebAgg core;
+  the 3-D axes made of artists the browser knows (:func:`live_axes`: every one in the course)
+  are drawn again in the browser as mplot3d draws them, so they turn at the page's frame rate,
+  and any other is redrawn by the kernel while it turns.
 
 The browser only renders and reports the drag as a quaternion: every number the explorer shows
 is computed here, from the synced state, by :mod:`quatcourse.batch`. Every view is displayed after a PNG
@@ -19,7 +22,7 @@ picture where no kernel runs; in a live notebook the PNG goes once the view is d
 three.js (MIT licence, ``static/three.LICENSE``) is vendored as its minified ES module build in
 ``static/three.module.min.js`` and reaches the browser inside the widget's own module: nothing is
 loaded from the network, so the course works offline. anywidget comes with this module, which
-``import quatcourse`` does not import; ipympl and matplotlib when a figure is made turnable.
+``import quatcourse`` does not import; matplotlib when a figure is made turnable.
 """
 
 from __future__ import annotations
@@ -300,63 +303,431 @@ class RotationExplorer(LiveWidget, anywidget.AnyWidget):
         return bundle
 
 
-class Turnable(StandIn):
-    """A matplotlib figure shown as an ipympl canvas (drag its 3-D axes to orbit), after its PNG.
+def _rgba(colour, alpha=None) -> list[float]:
+    from matplotlib import colors
 
-    Made by :func:`turnable`. Displayed, it writes the PNG (what a viewer without a kernel
-    shows; nbval does not compare images), then the canvas; once the browser has drawn the
-    canvas (ipympl's ``initialized`` message) the PNG output is emptied (:class:`StandIn`).
+    return [round(float(c), 4) for c in colors.to_rgba(colour, alpha)]
+
+
+def _rgba_rows(rows, count: int) -> list[list[float]]:
+    """``count`` RGBA colours from a collection's colour array (one colour for all, or one each)."""
+    rows = np.asarray(rows, dtype=float).reshape(-1, 4)
+    if len(rows) == 0:
+        return []
+    return np.round(np.broadcast_to(rows, (count, 4)) if len(rows) == 1 else rows[:count], 4).tolist()
+
+
+def _points(rows) -> list[list[float]]:
+    return np.asarray(rows, dtype=float).reshape(-1, 3).tolist()
+
+
+def _dash(artist, width_px: float) -> list[float] | None:
+    """A line's dash pattern ``[on, off]`` in pixels, or None for a solid line."""
+    import matplotlib as mpl
+
+    style = artist.get_linestyle()
+    if style in ("-", "solid"):
+        return None
+    pattern = {"--": "lines.dashed_pattern", ":": "lines.dotted_pattern",
+               "-.": "lines.dashdot_pattern"}.get(style)
+    if pattern is None:
+        raise _NotLive(f"line style {style!r}")
+    scale = width_px if mpl.rcParams["lines.scale_dashes"] else artist.figure.dpi / 72.0
+    return [round(d * scale, 2) for d in mpl.rcParams[pattern][:2]]
+
+
+def _is_3d_artist(artist) -> bool:
+    from mpl_toolkits.mplot3d import art3d
+
+    return isinstance(artist, (art3d.Line3D, art3d.Path3DCollection, art3d.Line3DCollection,
+                               art3d.Poly3DCollection, art3d.Text3D))
+
+
+def _marker_shape(path) -> list[list[float]] | None:
+    """A marker's outline for ``static/figure.js``: None for a circle (drawn as one), else the
+    polygon of its unit-sized path (y up)."""
+    from matplotlib.path import Path
+
+    codes = path.codes if path.codes is not None else np.array([])
+    if np.isin(codes, (Path.CURVE3, Path.CURVE4)).any():
+        circle = Path.unit_circle().vertices * 0.5
+        if path.vertices.shape == circle.shape and np.allclose(path.vertices, circle):
+            return None
+        raise _NotLive("a curved marker other than the circle")
+    polygons = path.to_polygons(closed_only=False)
+    if len(polygons) != 1:
+        raise _NotLive("a marker of several strokes")
+    return np.round(polygons[0], 4).tolist()
+
+
+def _rounded_and_finite(items: list[dict], decimals: int) -> list[dict]:
+    """``items`` with their points rounded to ``decimals`` and no NaN left (JSON has none):
+    a line is split where matplotlib leaves a gap for one, other items lose those points."""
+    kept = []
+    for item in items:
+        points = np.round(np.asarray(item["points"], dtype=float).reshape(-1, 3), decimals) + 0.0
+        finite = np.isfinite(points).all(axis=1)
+        if item["kind"] == "line":
+            for run in np.split(np.arange(len(points)), np.flatnonzero(~finite)):
+                run = run[finite[run]]
+                if len(run) > 1:
+                    kept.append({**item, "points": points[run].tolist()})
+        elif item["kind"] == "points":
+            keep = np.flatnonzero(finite)
+            kept.append({**item, "points": points[keep].tolist(),
+                         "sizes": [item["sizes"][k] for k in keep],
+                         "colors": [item["colors"][k] for k in keep]})
+        elif finite.all():
+            kept.append({**item, "points": points.tolist()})
+    return kept
+
+
+class _NotLive(Exception):
+    """An artist :func:`live_axes` does not know: the axes stays drawn by matplotlib."""
+
+
+def _live_items(ax) -> list[dict]:
+    """What ``static/figure.js`` draws for the 3-D artists of ``ax``, in data coordinates."""
+    from matplotlib import axis, legend, spines, text
+    from matplotlib.collections import LineCollection, PathCollection
+    from matplotlib.markers import MarkerStyle
+    from mpl_toolkits.mplot3d import art3d
+
+    px = ax.figure.dpi / 72.0                    # points to pixels
+    items = []
+    for artist in ax.get_children():
+        if not artist.get_visible():
+            continue
+        if isinstance(artist, art3d.Line3D):
+            points = np.column_stack([np.asarray(c, dtype=float) for c in artist.get_data_3d()])
+            width = artist.get_linewidth() * px
+            if artist.get_linestyle() not in ("None", "none", "", " ") and len(points) > 1:
+                items.append({"kind": "line", "points": _points(points), "width": round(width, 2),
+                              "color": _rgba(artist.get_color(), artist.get_alpha()),
+                              "dash": _dash(artist, width)})
+            if artist.get_marker() not in (None, "None", "none", "", " "):
+                colour = _rgba(artist.get_markerfacecolor(), artist.get_alpha())
+                style = MarkerStyle(artist.get_marker())
+                items.append({"kind": "points", "points": _points(points),
+                              "marker": _marker_shape(style.get_path().transformed(style.get_transform())),
+                              "sizes": [round((artist.get_markersize() + artist.get_markeredgewidth()) * px,
+                                               2)] * len(points),
+                              "colors": [colour] * len(points)})
+        elif isinstance(artist, art3d.Path3DCollection):
+            points = np.column_stack([np.ma.filled(np.asarray(c, dtype=float), np.nan)
+                                      for c in artist._offsets3d])   # matplotlib keeps them there
+            # The marker's area in points squared; its edge ("face" colour by default) adds a
+            # line width to the diameter.
+            edges = np.asarray(artist.get_linewidths(), dtype=float).ravel()
+            diameters = np.sqrt(np.asarray(artist._sizes3d, dtype=float)) + (edges[0] if len(edges) else 0.0)
+            sizes = np.broadcast_to(diameters * px, len(points))
+            items.append({"kind": "points", "points": _points(points),
+                          "marker": _marker_shape(artist.get_paths()[0]),
+                          "sizes": np.round(sizes, 2).tolist(),
+                          "colors": _rgba_rows(PathCollection.get_facecolor(artist), len(points))})
+        elif isinstance(artist, art3d.Line3DCollection):
+            segments = [np.asarray(s, dtype=float).reshape(-1, 3) for s in artist._segments3d]
+            colours = _rgba_rows(LineCollection.get_color(artist), len(segments))
+            width = float(np.asarray(artist.get_linewidths()).ravel()[0]) * px
+            for segment, colour in zip(segments, colours):
+                items.append({"kind": "line", "points": _points(segment), "width": round(width, 2),
+                              "color": colour, "dash": None})
+        elif isinstance(artist, art3d.Poly3DCollection):
+            faces = np.asarray(artist._faces, dtype=float)
+            invalid = np.broadcast_to(np.asarray(artist._invalid_vertices, dtype=bool), faces.shape[:2])
+            fill = _rgba_rows(artist._facecolor3d, len(faces))
+            edge = _rgba_rows(artist._edgecolor3d, len(faces)) or [[0.0, 0.0, 0.0, 0.0]] * len(faces)
+            width = float(np.asarray(artist.get_linewidths()).ravel()[0]) * px
+            for face, bad, f, e in zip(faces, invalid, fill, edge):
+                items.append({"kind": "polygon", "points": _points(face[~bad]), "color": f,
+                              "edge": e, "width": round(width, 2)})
+        elif isinstance(artist, art3d.Text3D):
+            if artist.get_text().strip("$") != artist.get_text() or "\n" in artist.get_text():
+                raise _NotLive("mathtext or multi-line text")
+            items.append({"kind": "text", "points": [[float(c) for c in artist.get_position_3d()]],
+                          "text": artist.get_text(), "color": _rgba(artist.get_color(), artist.get_alpha()),
+                          "size": round(artist.get_fontsize() * px, 2),
+                          "ha": artist.get_ha(), "va": artist.get_va()})
+        elif (artist is ax.patch or isinstance(artist, (spines.Spine, axis.Axis, legend.Legend))
+              or type(artist) is text.Text):
+            continue                             # the box (figure.js) or 2-D, in the picture
+        else:
+            raise _NotLive(type(artist).__name__)
+    return items
+
+
+def _axis_scene(ax, which: str, px: float) -> dict:
+    """One axis of a 3-D axes for ``static/figure.js``: its ticks, their labels, its label, its pane."""
+    axis = getattr(ax, f"{which}axis")
+    low, high = sorted(getattr(ax, f"get_{which}lim3d")())
+    span = (high - low) * 1e-9
+    ticks = [float(t) for t in axis.get_major_locator()() if low - span <= t <= high + span]
+    labels = list(axis.get_major_formatter().format_ticks(ticks))
+    tick_label = axis.get_major_ticks()[0].label1 if ticks else axis.label
+    return {
+        "ticks": ticks, "labels": labels,
+        "label": axis.get_label_text(), "label_size": round(axis.label.get_fontsize() * px, 2),
+        "tick_size": round(tick_label.get_fontsize() * px, 2),
+        "tick_ha": tick_label.get_ha(), "tick_va": tick_label.get_va(),
+        "pad": float(axis.get_major_ticks()[0].get_pad()) if ticks else 3.5,
+        "labelpad": float(axis.labelpad),
+        "pane": _rgba(axis.pane.get_facecolor()), "pane_edge": _rgba(axis.pane.get_edgecolor()),
+        "grid": _rgba(axis._axinfo["grid"]["color"]),
+        "grid_width": round(axis._axinfo["grid"]["linewidth"] * px, 2),
+        "line": _rgba(axis._axinfo["axisline"]["color"]),
+        "line_width": round(axis._axinfo["axisline"]["linewidth"] * px, 2),
+        "tick_width": round(axis._axinfo["tick"]["linewidth"][True] * px, 2),
+        "tick_factors": [axis._axinfo["tick"]["inward_factor"], axis._axinfo["tick"]["outward_factor"]],
+    }
+
+
+def live_axes(ax) -> dict | None:
+    """A 3-D axes as the browser draws it while it is turned, or None if it cannot be.
+
+    ``static/figure.js`` draws the axes again in the browser, on a 2-D canvas, the way
+    ``mplot3d`` does: the same projection (``Axes3D.get_proj``: the box aspect, the eye at
+    ``dist`` along the view direction, perspective with the axes' focal length or orthographic),
+    the panes, grid, axis lines, ticks and labels on the sides matplotlib picks for the view, and
+    the artists painted far to near. So a drag redraws at the browser's frame rate, not the
+    kernel's. It knows the artists the course draws: lines (``plot``, with markers),
+    ``scatter``, line collections (``quiver``, wireframes), polygon collections and ``text``
+    without mathtext. For any other artist, an inverted or non-linear axis or a vertical axis
+    other than z it returns None, and the kernel redraws the axes (:class:`DraggedAxesRedraw`).
+    Some matplotlib attributes are read from private names (noted where they are); a
+    matplotlib that renames them makes every axes fall back, not fail.
+
+    Differences from matplotlib's own drawing: the artists are painted in order of depth each
+    (matplotlib sorts collections and patches by depth and draws lines by z-order), a marker
+    is filled with its face colour (its edge is the face colour widened, matplotlib's default
+    for ``scatter``), dash-dot lines are dashed, and the camera turns like matplotlib's
+    ``"azel"`` mouse rotation style (horizontal drags change the azimuth, vertical ones the
+    elevation).
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.axes3d.Axes3D
+        Drawn at least once (``Turnable`` saves its PNG first), so its layout is final.
+
+    Returns
+    -------
+    dict or None
+        Plain JSON: the axes' box in figure pixels from the top left, limits, view, projection,
+        the three axes' decorations and the items to draw.
     """
+    if ax.name != "3d":
+        return None
+    try:
+        if (getattr(ax, "_vertical_axis", 2) != 2
+                or any(getattr(ax, f"get_{w}scale")() != "linear" for w in "xyz")
+                or any(lo > hi for lo, hi in (ax.get_xlim3d(), ax.get_ylim3d(), ax.get_zlim3d()))):
+            raise _NotLive("axis layout")
+        span = max(hi - lo for lo, hi in (ax.get_xlim3d(), ax.get_ylim3d(), ax.get_zlim3d()))
+        # a millionth of the box is far below a pixel, and keeps the notebook's widget state small
+        items = _rounded_and_finite(_live_items(ax), int(np.clip(6 - np.ceil(np.log10(span)), 0, 12)))
+        fig = ax.figure
+        px = fig.dpi / 72.0
+        x0, y0, width, height = ax.bbox.bounds
+        return {
+            "box": [float(x0), float(fig.bbox.height - y0 - height), float(width), float(height)],
+            "limits": [list(map(float, ax.get_xlim3d())), list(map(float, ax.get_ylim3d())),
+                       list(map(float, ax.get_zlim3d()))],
+            "view": [float(ax.elev), float(ax.azim), float(ax.roll)],
+            "aspect": [float(a) for a in ax._box_aspect],          # private: no public getter
+            "dist": float(ax._dist),                                 # private, as is the focal length
+            "focal_length": None if np.isinf(ax._focal_length) else float(ax._focal_length),
+            "view_limits": [list(map(float, ax.viewLim.intervalx)), list(map(float, ax.viewLim.intervaly))],
+            "axis_on": bool(ax._axis3don), "grid_on": bool(ax._draw_grid),     # private
+            "points_per_pixel": 1.0 / px,
+            "axes": [_axis_scene(ax, w, px) for w in "xyz"],
+            "items": items,
+        }
+    except (_NotLive, AttributeError, KeyError, IndexError, TypeError, ValueError):
+        return None
+
+
+class Turnable(LiveWidget, anywidget.AnyWidget):
+    """A matplotlib figure in a small canvas widget (drag a 3-D axes to orbit it), after its PNG.
+
+    Made by :func:`turnable`. The kernel does all the drawing with matplotlib's own WebAgg core
+    (``FigureCanvasWebAggCore``, which the ``webagg`` backend and ipympl are built on): the
+    browser's mouse events become matplotlib's, so ``Axes3D`` turns its camera as in any
+    window, and each new picture goes to the browser as a PNG of the box of pixels that
+    changed (:meth:`send_picture`). ``static/figure.js`` only paints those and reports the mouse.
+
+    The 3-D axes :func:`live_axes` can describe (:attr:`live`) are left out of the kernel's
+    picture and drawn by the browser instead, from :attr:`scenes`, so they turn at the page's
+    frame rate: matplotlib takes tens of milliseconds to draw one 3-D axes, too slow for a drag
+    that feels physical. Any other 3-D axes is redrawn by the kernel while dragged. A live axes
+    turns in the browser only: the kernel's ``Axes3D`` keeps the view it was made with.
+
+    Why not ipympl's canvas, which is the same core: its frontend (0.10) re-encodes the whole
+    canvas (``toDataURL``) for every picture it receives, about 43 ms for an 800 x 700 figure in
+    headless Chromium here, and that alone held a drag to a few pictures a second. This
+    frontend decodes each picture off the page's main thread and keeps at most two moves on
+    their way to the kernel, so the page never falls behind.
+
+    Displayed, it writes the PNG (what a viewer without a kernel shows; nbval does not compare
+    images), then the widget; once the browser has painted its first picture the PNG output is
+    emptied (:class:`StandIn`). While a 3-D axes the kernel draws is dragged, only that axes is
+    redrawn (:class:`DraggedAxesRedraw`). "reset view" puts every 3-D axes back as it was made.
+    The figure belongs to the widget from then on: its ``draw`` leaves the live axes' artists
+    out (their titles and legends stay), so save it before making it turnable.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+    canvas : matplotlib.backends.backend_webagg_core.FigureCanvasWebAggCore
+    dragged : DraggedAxesRedraw
+    live : list of Axes3D
+        The 3-D axes the browser draws.
+    pictures : int
+        Pictures sent to the browser.
+    """
+
+    _esm = (STATIC / "figure.js").read_text()
+    #: The figure's size in pixels, ``[width, height]``.
+    size = traitlets.List(traitlets.Int(), [0, 0]).tag(sync=True)
+    #: Per 3-D axes, what the browser draws of it (:func:`live_axes`), or null where the kernel
+    #: does: a JSON list, kept as one string so a saved notebook holds it on one line (its
+    #: writer would put every number of a nested list on a line of its own).
+    scenes = traitlets.Unicode("[]").tag(sync=True)
+    #: Messages from the browser handed to matplotlib's WebAgg core; any other is ignored.
+    FROM_BROWSER = frozenset({"button_press", "button_release", "motion_notify", "draw", "refresh"})
 
     def __init__(self, fig) -> None:
         import matplotlib.pyplot as plt
+        from matplotlib.backends.backend_webagg_core import FigureCanvasWebAggCore, FigureManagerWebAgg
 
-        self.figure = fig
         buffer = io.BytesIO()
         fig.savefig(buffer, format="png")
         self.png = base64.b64encode(buffer.getvalue()).decode("ascii")
         plt.close(fig)                           # pyplot's own backend must not show it again
-        Canvas, FigureManager = _ipympl()
-        self.canvas = Canvas(fig)
-        self.canvas.syncing_data_url = False     # the PNG is in the output once, not in the widget state too
-        self.canvas.header_visible = False
-        self.canvas.resizable = False
-        self.canvas.toolbar_position = "left"
-        self.canvas.pan_zoom_throttle = 20       # ms between moves passed on (ipympl: 33)
-        self.manager = FigureManager(self.canvas, 0)
+        self.figure = fig
+        self.canvas = FigureCanvasWebAggCore(fig)
+        self._views = [(ax, ax.get_xlim3d(), ax.get_ylim3d(), ax.get_zlim3d(), ax.elev, ax.azim, ax.roll)
+                       for ax in fig.axes if ax.name == "3d"]
+        scenes = [live_axes(ax) for ax, *_ in self._views]
+        self.live = [ax for (ax, *_), scene in zip(self._views, scenes) if scene is not None]
+        super().__init__(size=list(self.canvas.get_width_height()),
+                         scenes=json.dumps(scenes, allow_nan=False, separators=(",", ":")))
+        self.manager = FigureManagerWebAgg(self.canvas, 0)
+        self.manager.add_web_socket(self)        # WebAgg's messages go out through send_json
+        self.manager.refresh_all = self.send_picture   # and its pictures are made here
+        self._last = None
+        self.pictures = 0
+        fig.draw = self._draw_without_live_axes(fig.draw)
         self.dragged = DraggedAxesRedraw(self.canvas)
-        self.canvas.on_msg(lambda _, msg, __: self.drawn() if msg.get("type") == "initialized" else None)
+        self.on_msg(self._from_browser)
+
+    def _draw_without_live_axes(self, draw):
+        """``Figure.draw`` leaving out what the browser draws of the live axes (their titles and
+        legends stay in the picture)."""
+        def without(renderer):
+            hidden = [a for ax in self.live for a in ax.get_children()
+                      if a.get_visible() and _is_3d_artist(a)]
+            axis_on = [ax for ax in self.live if ax._axis3don]     # private; set_axis_off sets it
+            for artist in hidden:
+                artist.set_visible(False)
+            for ax in axis_on:
+                ax.set_axis_off()
+            try:
+                draw(renderer)
+            finally:
+                for artist in hidden:
+                    artist.set_visible(True)
+                for ax in axis_on:
+                    ax.set_axis_on()
+        return without
+
+    def send_json(self, content: dict) -> None:
+        """WebAgg's message to its browser (``draw``, ``figure_label``, ...), passed on."""
+        self.send(content)
+
+    def send_binary(self, data: bytes) -> None:
+        """Unused: WebAgg's whole-figure diffs are replaced by :meth:`send_picture`."""
+        raise NotImplementedError("Turnable sends its pictures with send_picture()")
+
+    def send_picture(self) -> None:
+        """Send the pixels that changed since the last picture: a PNG of their bounding box.
+
+        WebAgg's own picture is the whole figure with the unchanged pixels made transparent,
+        PNG-encoded at zlib's default level: about 26 ms for 800 x 700 here, more than
+        redrawing the dragged axes. Cropped to what changed and encoded at level 1 it is a
+        few milliseconds. The first picture for a browser (after its ``refresh``), and any
+        after the figure changed size, is the whole figure.
+        """
+        from PIL import Image
+
+        pixels = np.asarray(self.canvas.get_renderer().buffer_rgba())
+        now = pixels.view(np.uint32)[..., 0]
+        height, width = now.shape
+        if self._last is None or self._last.shape != now.shape:
+            if self.size != [width, height]:
+                self.size = [width, height]
+            x0, y0, x1, y1 = 0, 0, width, height
+        else:
+            changed = now != self._last
+            rows, cols = np.flatnonzero(changed.any(axis=1)), np.flatnonzero(changed.any(axis=0))
+            if not rows.size:
+                return
+            x0, y0, x1, y1 = int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1
+        self._last = now.copy()
+        with io.BytesIO() as png:
+            Image.fromarray(pixels[y0:y1, x0:x1]).save(png, format="png", compress_level=1)
+            self.send({"type": "picture", "x": x0, "y": y0}, buffers=[png.getvalue()])
+        self.pictures += 1
+
+    def _from_browser(self, _, content, buffers) -> None:
+        kind = content.get("type") if isinstance(content, dict) else None
+        if kind == "drawn":
+            self.drawn()
+        elif kind == "reset":
+            self.reset_view()
+        elif kind in self.FROM_BROWSER:
+            if kind == "refresh":
+                self._last = None                # a new view: its first picture is whole
+            self.manager.handle_json(content)
+            if kind == "motion_notify":
+                self.send({"type": "moved"})     # the browser may send the next move
+
+    def reset_view(self) -> None:
+        """Every 3-D axes back to the camera and limits it had when the figure was made."""
+        for ax, xlim, ylim, zlim, elev, azim, roll in self._views:   # the browser resets the live ones
+            ax.set_xlim3d(xlim)
+            ax.set_ylim3d(ylim)
+            ax.set_zlim3d(zlim)
+            ax.view_init(elev=elev, azim=azim, roll=roll)
+        self.canvas.draw()
 
     def _png(self) -> str:
         return self.png
 
-    def _view_bundle(self) -> dict:
-        axes3d = sum(ax.name == "3d" for ax in self.figure.axes)
-        return {
-            "text/plain": f"<figure with {len(self.figure.axes)} axes, {axes3d} to turn with the mouse>",
-            "application/vnd.jupyter.widget-view+json": {
-                "version_major": 2, "version_minor": 0, "model_id": self.canvas.model_id},
-        }
+    def _repr_mimebundle_(self, **kwargs) -> dict:
+        bundle = super()._repr_mimebundle_(**kwargs)
+        bundle = dict(bundle[0] if isinstance(bundle, tuple) else bundle)
+        axes3d = len(self._views)
+        bundle["text/plain"] = f"<figure with {len(self.figure.axes)} axes, {axes3d} to turn with the mouse>"
+        return bundle
 
 
 class DraggedAxesRedraw:
     """While a 3-D axes is dragged, redraw that axes alone over a picture of the rest (a blit).
 
     matplotlib redraws the whole figure for every move of a drag (``Axes3D._on_move`` ends in
-    ``canvas.draw_idle()``), and ipympl then sends the whole picture: for the course's figures
+    ``canvas.draw_idle()``), and WebAgg then sends the whole picture: for the course's figures
     of four axes that is about 75 ms of drawing a picture on this machine, a few pictures a
     second. Instead, at the press on a 3-D axes the figure is drawn once *without* it and
     kept; each move then puts that picture back, draws the one axes on it (about 18 ms) and
     sends only the pixels that changed. The release draws the whole figure as usual, so what
     stays on the screen is matplotlib's own full drawing.
 
-    It steps aside (the usual full redraw) when the toolbar's pan or zoom is on, when the
-    press is not on a 3-D axes, and when the axes shares its view with another (``view_init(...,
-    share=True)`` would turn that one too).
+    It steps aside (the usual full redraw) when the press is not on a 3-D axes, and when the
+    axes shares its view with another (``shareview``: the drag turns that one too). There is
+    no toolbar, so no pan or zoom mode to step aside for.
 
     Parameters
     ----------
-    canvas : ipympl.backend_nbagg.Canvas
+    canvas : matplotlib.backends.backend_webagg_core.FigureCanvasWebAggCore
         Its ``draw_idle`` is wrapped; the press and release are ``mpl_connect`` ed.
 
     Attributes
@@ -381,8 +752,7 @@ class DraggedAxesRedraw:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
 
         ax = event.inaxes
-        if (ax is None or ax.name != "3d" or ax.get_navigate_mode() is not None
-                or len(ax._shared_axes["view"].get_siblings(ax)) > 1):
+        if ax is None or ax.name != "3d" or len(ax._shared_axes["view"].get_siblings(ax)) > 1:
             return
         figure = self.canvas.figure
         ax.set_visible(False)
@@ -410,31 +780,15 @@ class DraggedAxesRedraw:
         self.blits += 1
 
 
-def _ipympl():
-    """ipympl's canvas and figure manager, leaving pyplot's backend as it was.
-
-    Importing ipympl switches pyplot to its widget backend (which closes pyplot's open figures,
-    once, at the first import); every other figure of the course stays a plain inline PNG, so
-    the backend is switched back at once.
-    """
-    import matplotlib
-    import matplotlib.pyplot as plt
-
-    backend = matplotlib.get_backend()
-    from ipympl.backend_nbagg import Canvas, FigureManager
-
-    if matplotlib.get_backend() != backend:
-        plt.switch_backend(backend)
-    return Canvas, FigureManager
-
-
 def turnable(fig) -> Turnable:
-    """Show ``fig`` so its 3-D axes turn with the mouse in JupyterLab (ipympl), with a PNG beside.
+    """Show ``fig`` so its 3-D axes turn with the mouse in JupyterLab, with a PNG beside.
 
     Make the figure as usual (``plt.figure``, ``plot.axes3d``, ...) and end the cell with
-    ``turnable(fig)`` instead of ``plt.show()``: drag a 3-D axes to orbit the camera, the
-    toolbar's house resets the view. Where no kernel runs (GitHub, nbviewer, an HTML export)
-    the stored PNG is shown.
+    ``turnable(fig)`` instead of ``plt.show()``: drag a 3-D axes with the left button to orbit
+    the camera (the right button zooms), and "reset view" puts it back. The 3-D axes the
+    browser can draw itself (:func:`live_axes`: the course's all are) turn at the page's frame
+    rate; any other is redrawn by the kernel. Where no kernel runs (GitHub, nbviewer, an HTML
+    export) the stored PNG is shown.
 
     Parameters
     ----------

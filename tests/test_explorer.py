@@ -8,6 +8,7 @@ independent oracle for the matrix and the Euler angles.
 from __future__ import annotations
 
 import base64
+import io
 import json
 
 import matplotlib
@@ -172,24 +173,21 @@ def test_the_module_carries_three_js_and_no_network_address():
     assert (explorer.STATIC / "three.LICENSE").read_text().startswith("The MIT License")
 
 
-# ipympl's toolbar passes traitlets an argument it does not know (ipympl's, not ours).
-@pytest.mark.filterwarnings(r"ignore:Passing unrecognized arguments to super\(Toolbar\):DeprecationWarning")
-def test_a_turnable_figure_is_an_ipympl_canvas_after_one_png(monkeypatch):
+def test_a_turnable_figure_is_a_widget_after_one_png(monkeypatch):
     fig = plt.figure(figsize=(3, 3))
     fig.add_subplot(projection="3d")
     shown = turnable(fig)
     assert plt.get_fignums() == [], "pyplot's own backend must not show it a second time"
+    assert shown.size == [300, 300]
     (_, picture), (_, view) = displayed(shown, monkeypatch)
-    assert view["application/vnd.jupyter.widget-view+json"]["model_id"] == shown.canvas.model_id
+    assert view["application/vnd.jupyter.widget-view+json"]["model_id"] == shown.model_id
     assert base64.b64decode(picture["image/png"]).startswith(PNG_MAGIC)
     assert set(view) == {"application/vnd.jupyter.widget-view+json", "text/plain"}
-    assert "1 to turn" in view["text/plain"]
-    shown.canvas.draw()
-    assert not shown.canvas._data_url, "the PNG is stored once, not again in the widget state"
+    assert view["text/plain"] == "<figure with 1 axes, 1 to turn with the mouse>"
     outputs = displayed(shown, monkeypatch)
-    shown.canvas._handle_custom_msg({"type": "initialized"}, [])   # ipympl's view is up
+    shown._handle_custom_msg({"type": "drawn"}, [])       # the browser painted its first picture
     assert outputs[0][1] == {"text/plain": ""}
-    assert plt.get_backend() == matplotlib.get_backend() != "module://ipympl.backend_nbagg"
+    assert matplotlib.get_backend().lower() == "agg", "pyplot's backend is left as it was"
 
 
 def test_turnable_takes_only_a_figure():
@@ -197,36 +195,143 @@ def test_turnable_takes_only_a_figure():
         turnable("figure")
 
 
-def two_row_figure():
-    """Like notebook 04's double cover: a 2-D axes and a 3-D axes on each of two rows."""
+def test_the_figure_module_loads_nothing_from_the_network():
+    source = explorer.Turnable._esm
+    assert "export default" in source
+    assert "import" not in source and "http" not in source and "fetch(" not in source
+
+
+def two_row_figure(live: bool = True):
+    """Like notebook 04's double cover: a 2-D axes and a 3-D axes on each of two rows.
+
+    ``live=False`` labels each 3-D axes with mathtext, which the browser does not draw, so the
+    kernel redraws them (:class:`quatcourse.explorer.DraggedAxesRedraw`).
+    """
     fig = plt.figure(figsize=(4, 3.5), dpi=80)
     for row in range(2):
         fig.add_subplot(2, 2, 2 * row + 1).plot([0, 1], [1, 0])
         ax = fig.add_subplot(2, 2, 2 * row + 2, projection="3d")
         ax.plot([0, 1], [0, 1], [0, 1])
+        ax.set_title(f"row {row}")
+        if not live:
+            ax.text(0, 0, 1, r"$\theta$")
     return fig
 
 
+def test_the_browser_draws_the_3d_axes_it_can_and_the_kernels_picture_leaves_them_out(monkeypatch):
+    shown = turnable(two_row_figure())
+    assert shown.live == [shown.figure.axes[1], shown.figure.axes[3]]
+    assert [scene["box"] for scene in json.loads(shown.scenes)] == [
+        [ax.bbox.x0, shown.figure.bbox.height - ax.bbox.y1, ax.bbox.width, ax.bbox.height]
+        for ax in shown.live]
+    browser = Browser(shown, monkeypatch)
+    lines = [ax.lines[0] for ax in shown.live]
+    assert all(line.get_visible() for line in lines) and all(ax._axis3don for ax in shown.live), (
+        "drawing for the browser leaves the figure as it was")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    whole = FigureCanvasAgg(two_row_figure())
+    whole.draw()
+    whole = np.asarray(whole.buffer_rgba())
+    for ax in shown.live:                              # where matplotlib drew the 3-D box
+        x0, x1 = int(ax.bbox.x0) + 5, int(ax.bbox.x1) - 5
+        top, bottom = shown.figure.bbox.height - ax.bbox.y1, shown.figure.bbox.height - ax.bbox.y0
+        y0, y1 = int(top) + 25, int(bottom) - 5
+        assert (whole[y0:y1, x0:x1, :3] < 250).any(), "matplotlib draws panes and lines there"
+        assert (browser.screen[y0:y1, x0:x1, :3] == 255).all(), "the kernel's picture leaves it white"
+    flat = shown.figure.axes[0]
+    x0, x1 = int(flat.bbox.x0), int(flat.bbox.x1)
+    y0, y1 = int(shown.figure.bbox.height - flat.bbox.y1), int(shown.figure.bbox.height - flat.bbox.y0)
+    np.testing.assert_array_equal(browser.screen[y0:y1, x0:x1], whole[y0:y1, x0:x1], "the 2-D axes as drawn")
+    assert turnable(two_row_figure(live=False)).live == []
+
+
 class Browser:
-    """What ipympl's frontend sends for a drag, and what the canvas sends back to it."""
+    """What static/figure.js sends for a drag, and what it paints from the pictures it gets back.
+
+    ``screen`` is the browser's canvas: each picture (a PNG of a box of pixels, with the box's
+    corner) is decoded and put there, as ``figure.js`` does with ``drawImage``.
+    """
 
     def __init__(self, shown, monkeypatch):
-        self.canvas = shown.canvas
+        from PIL import Image
+
+        self.shown = shown
         self.pictures, self.events = [], []
-        monkeypatch.setattr(type(self.canvas), "send_binary", lambda _, data: self.pictures.append(data))
-        monkeypatch.setattr(type(self.canvas), "send_json", lambda _, c: self.events.append(c["type"]))
-        self.canvas._handle_message(None, {"type": "initialized"}, [])
-        self.canvas.draw()
-        self.pictures.clear()
+        width, height = shown.size
+        self.screen = np.zeros((height, width, 4), np.uint8)
+
+        def send(content, buffers=None):
+            self.events.append(content["type"])
+            if content["type"] == "picture":
+                box = np.asarray(Image.open(io.BytesIO(buffers[0])).convert("RGBA"))
+                x, y = content["x"], content["y"]
+                self.screen[y:y + box.shape[0], x:x + box.shape[1]] = box
+                self.pictures.append(box.shape[:2])
+            elif content["type"] == "draw":        # WebAgg's draw_idle: figure.js answers at once
+                self.send({"type": "draw"})
+
+        monkeypatch.setattr(shown, "send", send)
+        self.send({"type": "refresh"})
+
+    def send(self, content):
+        self.shown._handle_custom_msg(content, [])
 
     def mouse(self, kind, x, y, buttons=1):
-        self.canvas._handle_message(None, {"type": kind, "x": x, "y": y, "button": 0,
-                                           "buttons": buttons, "modifiers": []}, [])
+        self.send({"type": kind, "x": x, "y": y, "button": 0, "buttons": buttons,
+                   "modifiers": [], "guiEvent": {}})
+
+    def matplotlib_drawing(self):
+        self.shown.canvas.draw()
+        return np.asarray(self.shown.canvas.get_renderer().buffer_rgba())
 
 
-@pytest.mark.filterwarnings(r"ignore:Passing unrecognized arguments to super\(Toolbar\):DeprecationWarning")
-def test_a_dragged_3d_axes_is_redrawn_alone_and_looks_as_matplotlib_draws_it(monkeypatch):
+def test_the_first_picture_is_the_whole_figure_and_a_drag_sends_only_what_changed(monkeypatch):
+    shown = turnable(two_row_figure(live=False))
+    browser = Browser(shown, monkeypatch)
+    assert browser.pictures == [(280, 320)], "a new view gets the whole figure"
+    np.testing.assert_array_equal(browser.screen, browser.matplotlib_drawing())
+    ax = shown.figure.axes[1]                          # the top row's 3-D axes
+    height = shown.figure.bbox.height
+    cx, cy = (ax.bbox.x0 + ax.bbox.x1) / 2, height - (ax.bbox.y0 + ax.bbox.y1) / 2
+    browser.mouse("button_press", cx, cy)
+    browser.mouse("motion_notify", cx - 20, cy + 5)
+    rows, cols = browser.pictures[-1]
+    assert rows * cols < 0.4 * 280 * 320, "only the box that changed is sent"
+    assert browser.events[-1] == "moved", "each move is answered, so the browser sends the next"
+    browser.mouse("button_release", cx - 20, cy + 5, buttons=0)
+    np.testing.assert_array_equal(browser.screen, browser.matplotlib_drawing())
+    browser.send({"type": "refresh"})                  # another view of the same figure
+    assert browser.pictures[-1] == (280, 320)
+
+
+def test_reset_view_puts_the_camera_back(monkeypatch):
+    shown = turnable(two_row_figure(live=False))
+    browser = Browser(shown, monkeypatch)
+    ax = shown.figure.axes[1]
+    view = (ax.elev, ax.azim, ax.get_xlim3d())
+    height = shown.figure.bbox.height
+    cx, cy = (ax.bbox.x0 + ax.bbox.x1) / 2, height - (ax.bbox.y0 + ax.bbox.y1) / 2
+    browser.mouse("button_press", cx, cy)
+    browser.mouse("motion_notify", cx - 30, cy + 20)
+    browser.mouse("button_release", cx - 30, cy + 20, buttons=0)
+    assert (ax.elev, ax.azim) != view[:2]
+    browser.send({"type": "reset"})
+    assert (ax.elev, ax.azim, ax.get_xlim3d()) == view
+    np.testing.assert_array_equal(browser.screen, browser.matplotlib_drawing())
+
+
+def test_a_message_the_figure_does_not_know_is_ignored(monkeypatch):
     shown = turnable(two_row_figure())
+    browser = Browser(shown, monkeypatch)
+    before = list(browser.events)
+    browser.send({"type": "toolbar_button", "name": "download"})
+    shown._handle_custom_msg("not a dict", [])
+    assert browser.events == before
+
+
+def test_a_dragged_3d_axes_is_redrawn_alone_and_looks_as_matplotlib_draws_it(monkeypatch):
+    shown = turnable(two_row_figure(live=False))
     browser = Browser(shown, monkeypatch)
     ax = shown.figure.axes[1]                          # the top row's 3-D axes
     x0, y1, x1, y0 = ax.bbox.x0, ax.bbox.y1, ax.bbox.x1, ax.bbox.y0
@@ -234,15 +339,16 @@ def test_a_dragged_3d_axes_is_redrawn_alone_and_looks_as_matplotlib_draws_it(mon
     cx, cy = (x0 + x1) / 2, height - (y0 + y1) / 2     # the browser counts y down from the top
     azim = ax.azim
     browser.mouse("button_press", cx, cy)
+    browser.pictures.clear()
+    browser.events.clear()
     for step in range(1, 6):
         browser.mouse("motion_notify", cx - 4 * step, cy + step)
     assert ax.azim != azim, "the drag turned the axes"
     assert shown.dragged.blits == 5 and len(browser.pictures) == 5, "one picture per move, sent at once"
     assert "draw" not in browser.events, "no full redraw was asked for while dragging"
-    blitted = np.asarray(shown.canvas.get_renderer().buffer_rgba()).copy()
-    shown.canvas.figure.canvas.draw()
+    blitted = browser.screen.copy()
+    full = browser.matplotlib_drawing()
     renderer = shown.canvas.get_renderer()
-    full = np.asarray(renderer.buffer_rgba())
     # The same picture, but where the dragged axes overlaps a later one (its tick labels over
     # the next row's), the blit draws it on top: matplotlib's order comes back at the release.
     mine = ax.get_tightbbox(renderer)
@@ -258,16 +364,15 @@ def test_a_dragged_3d_axes_is_redrawn_alone_and_looks_as_matplotlib_draws_it(mon
     assert shown.dragged.blits == 5
 
 
-@pytest.mark.filterwarnings(r"ignore:Passing unrecognized arguments to super\(Toolbar\):DeprecationWarning")
-def test_a_press_off_the_3d_axes_or_with_the_toolbars_zoom_on_keeps_the_full_redraw(monkeypatch):
-    shown = turnable(two_row_figure())
+def test_a_press_off_the_3d_axes_or_on_one_that_shares_its_view_keeps_the_full_redraw(monkeypatch):
+    shown = turnable(two_row_figure(live=False))
     browser = Browser(shown, monkeypatch)
     flat = shown.figure.axes[0]
     height = shown.figure.bbox.height
     browser.mouse("button_press", flat.bbox.x0 + 5, height - flat.bbox.y1 + 5)
     assert shown.dragged.axes is None
     browser.mouse("button_release", flat.bbox.x0 + 5, height - flat.bbox.y1 + 5, buttons=0)
-    shown.canvas.toolbar.zoom()
-    ax = shown.figure.axes[1]
-    browser.mouse("button_press", (ax.bbox.x0 + ax.bbox.x1) / 2, height - (ax.bbox.y0 + ax.bbox.y1) / 2)
-    assert shown.dragged.axes is None, "zoom mode: matplotlib's own handling, full redraws"
+    top, bottom = shown.figure.axes[1], shown.figure.axes[3]
+    top.shareview(bottom)
+    browser.mouse("button_press", (top.bbox.x0 + top.bbox.x1) / 2, height - (top.bbox.y0 + top.bbox.y1) / 2)
+    assert shown.dragged.axes is None, "a shared view turns the other axes too: full redraws"
