@@ -256,8 +256,10 @@ function render({ model, el }) {
     if (!queued) { queued = true; requestAnimationFrame(draw); }
   }
 
-  let painted = Promise.resolve(), pictures = 0;
+  let painted = Promise.resolve(), pictures = 0, received = 0;
   function picture(x, y, buffer) {
+    received += 1;
+    el.dataset.received = String(received);
     const decoded = createImageBitmap(new Blob([buffer], { type: "image/png" }));
     painted = painted.then(() => decoded).then((bitmap) => {
       context.clearRect(x, y, bitmap.width, bitmap.height);
@@ -347,8 +349,21 @@ function render({ model, el }) {
   model.on("change:scenes", setScenes);
   resize(model.get("size"));
   setScenes();
-  model.send({ type: "refresh" });   // answered with a picture of the whole figure
+  // Asked for a picture of the whole figure, and again every few seconds until one comes: a
+  // view drawn while its kernel is still busy (Run All) must not stay blank for want of one
+  // message. el.dataset.refreshes counts the asks, el.dataset.received the pictures that came.
+  let refreshes = 0;
+  const refresh = () => {
+    if (received) return;
+    refreshes += 1;
+    el.dataset.refreshes = String(refreshes);
+    model.send({ type: "refresh" });
+    asking = setTimeout(refresh, 5000);
+  };
+  let asking = null;
+  refresh();
   return () => {
+    clearTimeout(asking);
     model.off("msg:custom", fromKernel); model.off("change:size", resized); model.off("change:scenes", setScenes);
   };
 }
