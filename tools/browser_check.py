@@ -13,8 +13,11 @@ shut down, and run once its kernel is idle. Then:
 1. notebook 04: runs every cell; drags the rotation explorer's aeroplane with the mouse and
    checks that the picture changed and that the quaternion the panel shows (computed by the
    kernel) changed; measures the redraw rate during the drag (frames the view drew per second,
-   each frame a new orientation); drags the 3-D axes of an ipympl figure, checks that its
-   camera turned and reports the pictures a second the kernel sent while dragged;
+   each frame a new orientation); drags a 3-D axes of a turnable matplotlib figure (the double
+   cover, which the browser draws itself), checks that its camera turned and measures its
+   frames a second likewise; then drags the check's own figure at the end of its copy of the
+   notebook (:data:`KERNEL_FIGURE_CELL`), whose 3-D axes the kernel redraws, checks that it
+   turned and reports the pictures a second the page painted;
 2. notebook 08: runs every cell; drags the explorer that draws the slerp path from a second
    orientation, and checks that it turned, its numbers followed and the path is drawn;
 3. notebook 10: runs every cell, then plays the live cell again with the twin's view up:
@@ -23,7 +26,8 @@ shut down, and run once its kernel is idle. Then:
    and the longest time the twin's callback took; if the rate was missed, plays the cell once
    more and reports both; drags the twin and checks that its camera turned;
 
-and fails if the drag redraws under 30 frames per second, the twin updates under 20 times a
+and fails if a view does not turn, the explorer's or the figure's drag redraws under 30 frames
+per second, the twin updates under 20 times a
 second, the rig misses its rate, the browser logs an error, or the browser asks any host but
 127.0.0.1 for anything (every request is routed through a check that aborts and records it).
 Every wait has a timeout; JupyterLab is shut down however the run ends. The browser side runs
@@ -49,6 +53,7 @@ import traceback
 import urllib.request
 from urllib.parse import urlparse
 
+import nbformat
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from playwright.sync_api import sync_playwright
 
@@ -200,6 +205,19 @@ def drag(page, box, duration_s: float = 1.5, dx: float = 120.0, dy: float = 50.0
     return time.perf_counter() - start
 
 
+# Whether a view turned is read from the page, not from screenshots: a screenshot needs a new
+# frame from Chromium's compositor, and in some runs here (2 of 5 after make test, 1 of 3 on
+# its own) a capture never got one and timed out after a minute, with the machine idle.
+def drawn_frames(view) -> int:
+    """The frames a three.js view has drawn (``static/view.js``'s ``drawer``)."""
+    return int(view.get_attribute("data-frames") or 0)
+
+
+def pixels(canvas) -> str:
+    """A 2-D canvas's picture, as the page holds it (a PNG data URL)."""
+    return canvas.evaluate("(c) => c.toDataURL()")
+
+
 def run_to_explorer(page, base: str, token: str, notebook: str):
     """Run ``notebook`` and bring its first explorer into view; returns the view and its ``q``."""
     run_all(page, base, token, notebook)
@@ -219,59 +237,93 @@ def drag_explorer(page, view, before_q: str, duration_s: float = 1.5) -> None:
                            arg=[view.element_handle(), before_q], timeout=10_000)
 
 
-def check_explorer_and_ipympl(page, base: str, token: str, results: dict) -> None:
+def check_explorer_and_figure(page, base: str, token: str, results: dict) -> None:
     view, shown = run_to_explorer(page, base, token, "04_quaternions.ipynb")
-    before_q, before_png = shown.inner_text(), view.locator("canvas.qc-view").screenshot()
-    # A drag of 1.5 s measures the view, and also whatever else this two-core machine is doing
-    # at that moment (in CI it runs right after make test, on two cores): up to three
-    # drags, until one reaches the rate; every one is reported.
-    attempts = []
-    for _ in range(3):
-        drawn, offered, seconds = page.evaluate(SCRIPTED_DRAG, view.element_handle())
-        attempts.append(drawn / seconds)
-        if attempts[-1] >= MIN_DRAG_FPS:
-            break
-        page.wait_for_timeout(2000)
-    results["drag_fps"], results["page_fps"] = attempts[-1], offered / seconds
-    if len(attempts) > 1:
-        results["drag_attempts"] = [round(a) for a in attempts]
+    before_q = shown.inner_text()
+    results["drag_fps"], drawn, offered, seconds = measured_drag(page, view, SCRIPTED_DRAG, results, "drag")
+    results["page_fps"] = offered / seconds
+    frames = drawn_frames(view)
     drag_explorer(page, view, before_q)                           # and with the mouse itself
     after_q = shown.inner_text()
-    results["explorer_view_turned"] = view.locator("canvas.qc-view").screenshot() != before_png
+    results["explorer_view_turned"] = drawn_frames(view) > frames
     results["explorer_quaternion"] = (before_q, after_q)
     print(f"explorer: q [{before_q}] -> [{after_q}]; {drawn} frames in {seconds:.2f} s of drag, "
           f"{results['drag_fps']:.0f} fps (the page offered {results['page_fps']:.0f} frames a second)")
 
     # The double cover's figure: a circle (2-D) on the left of each row, a 3-D frame on the
-    # right; the drag starts inside the top row's 3-D axes and stays in it (matplotlib turns
-    # a 3-D axes only while the pointer is over it).
-    figure = page.locator(".jupyter-matplotlib-canvas-div").first
+    # right, which the browser draws itself; the drag starts inside the top row's 3-D axes.
+    figure = page.locator(".quatcourse-figure").first
     figure.scroll_into_view_if_needed()
-    figure.wait_for(timeout=30_000)
-    page.wait_for_timeout(1000)                     # its first picture from the kernel
-    picture = figure.locator("canvas").first
-    before = picture.screenshot()
-    pictures, moves, seconds = page.evaluate(SCRIPTED_IPYMPL_DRAG, figure.element_handle())
-    page.wait_for_timeout(1000)                     # the last pictures from the kernel
-    results["ipympl_fps"] = pictures / seconds
-    scripted = picture.screenshot()
-    box = figure.bounding_box()
-    drag(page, box, duration_s=1.0, dx=-80.0, dy=-20.0, at=IPYMPL_3D_AXES)   # and with the mouse
-    page.wait_for_timeout(1000)
-    results["ipympl_view_turned"] = before != scripted != picture.screenshot()
-    print(f"ipympl figure: camera turned {results['ipympl_view_turned']}, {pictures} pictures from "
-          f"the kernel drawn in {seconds:.2f} s of drag ({moves} mouse moves), "
-          f"{results['ipympl_fps']:.0f} a second")
+    page.wait_for_function("(div) => Number(div.dataset.pictures || 0) > 0",
+                           arg=figure.element_handle(), timeout=30_000)   # the kernel's picture
+    live = figure.locator("canvas.qc-figure-live")
+    before = pixels(live)
+    results["figure_fps"], drawn, _, seconds = measured_drag(
+        page, figure, scripted_drag("canvas.qc-figure-live", FIGURE_3D_AXES), results, "figure")
+    scripted = pixels(live)
+    drag(page, live.bounding_box(), duration_s=1.0, dx=-80.0, dy=-20.0, at=FIGURE_3D_AXES)
+    page.wait_for_timeout(300)                       # and with the mouse
+    results["figure_view_turned"] = before != scripted != pixels(live)
+    print(f"matplotlib figure (drawn in the browser): camera turned {results['figure_view_turned']}; "
+          f"{drawn} frames in {seconds:.2f} s of drag, {results['figure_fps']:.0f} fps")
+
+    # The check's own figure at the end of the notebook: mathtext, which the browser does not
+    # draw, so the kernel redraws its 3-D axes (DraggedAxesRedraw) and sends pictures.
+    figure = page.locator(".quatcourse-figure").last
+    figure.scroll_into_view_if_needed()
+    page.wait_for_function("(div) => Number(div.dataset.pictures || 0) > 0",
+                           arg=figure.element_handle(), timeout=30_000)
+    picture = figure.locator("canvas.qc-figure-picture")
+    before = pixels(picture)
+    painted, moves, offered, seconds = page.evaluate(SCRIPTED_FIGURE_DRAG, figure.element_handle())
+    page.wait_for_timeout(1000)                      # the release's full redraw
+    results["kernel_figure_fps"] = painted / seconds
+    results["kernel_figure_turned"] = before != pixels(picture)
+    print(f"matplotlib figure (drawn by the kernel): camera turned {results['kernel_figure_turned']}; "
+          f"{painted} pictures painted in {seconds:.2f} s of drag, {results['kernel_figure_fps']:.0f} a "
+          f"second ({moves} of {offered} pointer moves sent to the kernel)")
+
+
+#: A cell the check adds to its copy of notebook 04: a figure whose 3-D axes the browser
+#: cannot draw itself (a mathtext label), so dragging it exercises the kernel's redraw.
+KERNEL_FIGURE_CELL = """\
+import matplotlib.pyplot as plt
+from quatcourse.explorer import turnable
+
+fig = plt.figure(figsize=(4, 3.5))
+ax = fig.add_subplot(projection="3d")
+ax.plot([0, 1], [0, 1], [0, 1])
+ax.text(0, 0, 1, r"$\\theta$")
+turnable(fig)"""
+
+
+def measured_drag(page, element, script: str, results: dict, name: str) -> tuple[float, int, int, float]:
+    """Frames a second drawn during a scripted drag, the best of up to three.
+
+    A drag of 1.5 s measures the view, and also whatever else this two-core machine is doing
+    at that moment (in CI it runs right after make test): up to three drags, until one
+    reaches the rate; every one is reported (``results[name + "_attempts"]``).
+    """
+    attempts = []
+    for _ in range(3):
+        drawn, offered, seconds = page.evaluate(script, element.element_handle())
+        attempts.append(drawn / seconds)
+        if attempts[-1] >= MIN_DRAG_FPS:
+            break
+        page.wait_for_timeout(2000)
+    if len(attempts) > 1:
+        results[f"{name}_attempts"] = [round(a) for a in attempts]
+    return attempts[-1], drawn, offered, seconds
 
 
 def check_slerp_path(page, base: str, token: str, results: dict) -> None:
     """Notebook 08's explorer with a second orientation: the slerp path is drawn and follows a drag."""
     view, shown = run_to_explorer(page, base, token, "08_interpolation.ipynb")
-    before_q, before_png = shown.inner_text(), view.locator("canvas.qc-view").screenshot()
+    before_q, frames = shown.inner_text(), drawn_frames(view)
     drag_explorer(page, view, before_q, duration_s=1.0)
     page.wait_for_timeout(300)
     results["path_points"] = int(view.get_attribute("data-path-points") or 0)
-    results["path_view_turned"] = view.locator("canvas.qc-view").screenshot() != before_png
+    results["path_view_turned"] = drawn_frames(view) > frames
     print(f"slerp path (notebook 08): q [{before_q}] -> [{shown.inner_text()}], the path drawn with "
           f"{results['path_points']} points, picture changed {results['path_view_turned']}")
 
@@ -279,6 +331,8 @@ def check_slerp_path(page, base: str, token: str, results: dict) -> None:
 PROMPTS = ("() => [...document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt')]"
            ".map((p) => p.textContent).join(' ')")
 DIALOGS = "() => [...document.querySelectorAll('.jp-Dialog')].map((d) => d.innerText).join(' | ')"
+#: What each turnable figure in the page says of itself: pictures asked for, received, painted.
+FIGURES = "() => [...document.querySelectorAll('.quatcourse-figure')].map((f) => JSON.stringify(f.dataset))"
 
 
 def twin_cell_state(page) -> str:
@@ -319,10 +373,10 @@ def check_twin(page, base: str, token: str, results: dict) -> None:
             break
     view.scroll_into_view_if_needed()
     canvas = view.locator("canvas").first
-    before = canvas.screenshot()
+    before, frames = view.get_attribute("data-camera"), drawn_frames(view)
     drag(page, canvas.bounding_box(), duration_s=0.8)
     page.wait_for_timeout(200)
-    results["twin_view_turned"] = canvas.screenshot() != before
+    results["twin_view_turned"] = view.get_attribute("data-camera") != before and drawn_frames(view) > frames
 
 
 def measure_live(page, view, live, results: dict) -> None:
@@ -363,10 +417,13 @@ def measure_live(page, view, live, results: dict) -> None:
 #: display's refresh, and a loaded machine (other processes on the two cores) lowers it.
 #: (playwright's own mouse, which the other drags use, gets only a dozen or so moves a second
 #: into headless Chromium on this machine, so it cannot measure this.)
-SCRIPTED_DRAG = """async (el) => {
-  const canvas = el.querySelector("canvas.qc-view");
+def scripted_drag(canvas: str, at: tuple[float, float] = (0.35, 0.4)) -> str:
+    """The page's script for that drag, on the element's ``canvas`` (a CSS selector), from
+    ``at`` (fractions of the canvas's width and height)."""
+    return """async (el) => {
+  const canvas = el.querySelector("CANVAS");
   const r = canvas.getBoundingClientRect();
-  const x0 = r.left + 0.35 * r.width, y0 = r.top + 0.4 * r.height;
+  const x0 = r.left + AT_X * r.width, y0 = r.top + AT_Y * r.height;
   const send = (type, x, y) => canvas.dispatchEvent(new PointerEvent(type, {
     clientX: x, clientY: y, pointerId: 7, pointerType: "mouse", isPrimary: true, buttons: 1,
     bubbles: true}));
@@ -385,50 +442,46 @@ SCRIPTED_DRAG = """async (el) => {
   });
   send("pointerup", x0 - 100, y0 + 60);
   return [Number(el.dataset.frames) - frames, offered, (performance.now() - start) / 1000];
-}"""
+}""".replace("CANVAS", canvas).replace("AT_X", str(at[0])).replace("AT_Y", str(at[1]))
 
 
-#: The same for an ipympl figure, with mouse events (ipympl's canvas listens to those) on its
-#: top canvas every 8 ms for 2 s (not at animation frames: those are what the explorer's rate
-#: measures; here it is the kernel's pictures). ipympl passes a move on at most every
-#: ``pan_zoom_throttle`` ms; the kernel draws a picture for each
-#: (:class:`quatcourse.explorer.DraggedAxesRedraw`) and sends it as a PNG: the pictures that
-#: reach the page during the drag are its redraw rate. The drag starts at ``IPYMPL_3D_AXES``
-#: (fractions of the figure's width and height), inside the 3-D axes of notebook 04's first
-#: turnable figure.
-IPYMPL_3D_AXES = (0.72, 0.22)
-SCRIPTED_IPYMPL_DRAG = """async (div) => {
-  const canvases = div.querySelectorAll("canvas");
-  const top = canvases[canvases.length - 1];
-  const r = top.getBoundingClientRect();
-  const x0 = r.left + AT_X * r.width, y0 = r.top + AT_Y * r.height;
-  const send = (type, x, y) => top.dispatchEvent(new MouseEvent(type, {
-    clientX: x, clientY: y, button: 0, buttons: type === "mouseup" ? 0 : 1, bubbles: true}));
-  // Each picture from the kernel reaches the page as a PNG that ipympl loads into an image
-  // (a blob: URL): count those. (The page then paints it at its own frame rate.)
-  const src = Object.getOwnPropertyDescriptor(HTMLImageElement.prototype, "src");
-  let pictures = 0;
-  Object.defineProperty(HTMLImageElement.prototype, "src", {
-    configurable: true, get() { return src.get.call(this); },
-    set(value) { if (String(value).startsWith("blob:")) pictures += 1; src.set.call(this, value); }});
-  send("mousedown", x0, y0);
+SCRIPTED_DRAG = scripted_drag("canvas.qc-view")
+
+
+#: A drag of a turnable matplotlib figure whose 3-D axes the kernel draws
+#: (:class:`quatcourse.explorer.Turnable`), with pointer events every 8 ms for 2 s (not at
+#: animation frames: here it is the kernel's pictures that count). The figure sends each move
+#: on, with at most two awaiting the kernel's answer; the kernel redraws the dragged 3-D axes
+#: alone for each (:class:`quatcourse.explorer.DraggedAxesRedraw`) and sends the changed box as
+#: a PNG, which the page decodes and paints: the pictures painted per second
+#: (``data-pictures``) are that figure's redraw rate. It starts in the middle of the check's
+#: own figure (:data:`KERNEL_FIGURE_CELL`). ``FIGURE_3D_AXES`` (fractions of the canvas's
+#: width and height) is inside the top 3-D axes of notebook 04's first turnable figure.
+FIGURE_3D_AXES = (0.72, 0.22)
+SCRIPTED_FIGURE_DRAG = """async (div) => {
+  const canvas = div.querySelector("canvas.qc-figure-live");
+  const r = canvas.getBoundingClientRect();
+  const x0 = r.left + 0.5 * r.width, y0 = r.top + 0.5 * r.height;
+  const send = (type, x, y) => canvas.dispatchEvent(new PointerEvent(type, {
+    pointerId: 1, pointerType: "mouse", isPrimary: true, clientX: x, clientY: y, button: 0,
+    buttons: type === "pointerup" ? 0 : 1, bubbles: true}));
+  const painted = () => Number(div.dataset.pictures || 0);
+  const pictures = painted(), sent = Number(div.dataset.moves || 0);
+  send("pointerdown", x0, y0);
   const start = performance.now();
-  let moves = 0;
-  try {
-    await new Promise((done) => {
-      const timer = setInterval(() => {
-        const f = (performance.now() - start) / 2000;
-        if (f >= 1) { clearInterval(timer); return done(); }
-        moves += 1;
-        send("mousemove", x0 - 60 * f, y0 + 25 * f);
-      }, 8);
-    });
-  } finally {
-    Object.defineProperty(HTMLImageElement.prototype, "src", src);
-  }
-  send("mouseup", x0 - 60, y0 + 25);
-  return [pictures, moves, (performance.now() - start) / 1000];
-}""".replace("AT_X", str(IPYMPL_3D_AXES[0])).replace("AT_Y", str(IPYMPL_3D_AXES[1]))
+  let offered = 0;
+  await new Promise((done) => {
+    const timer = setInterval(() => {
+      const f = (performance.now() - start) / 2000;
+      if (f >= 1) { clearInterval(timer); return done(); }
+      offered += 1;
+      send("pointermove", x0 - 60 * f, y0 + 25 * f);
+    }, 8);
+  });
+  const seconds = (performance.now() - start) / 1000;
+  send("pointerup", x0 - 60, y0 + 25);
+  return [painted() - pictures, Number(div.dataset.moves) - sent, offered, seconds];
+}"""
 
 
 def machine_state() -> str:
@@ -470,6 +523,9 @@ def main() -> int:
         folder = pathlib.Path(tmp)
         for notebook in ("04_quaternions.ipynb", "08_interpolation.ipynb", "10_gimbal_rig.ipynb"):
             shutil.copy(ROOT / "notebooks" / notebook, folder / notebook)
+        copy = nbformat.read(folder / "04_quaternions.ipynb", as_version=4)
+        copy.cells.append(nbformat.v4.new_code_cell(KERNEL_FIGURE_CELL))
+        nbformat.write(copy, folder / "04_quaternions.ipynb")
         with jupyterlab(folder) as (base, token):
             lower_priority()
             with sync_playwright() as p:
@@ -495,9 +551,11 @@ def main() -> int:
                             if m.type == "error" else None)
                     console: list[str] = []                # everything, for a failure's report
                     page.on("console", lambda m: console.append(f"{m.type}: {m.text[:300]}"))
-                    page.on("pageerror", lambda e: errors.append(str(e)))
+                    page.on("pageerror", lambda e: errors.append(
+                        f"{e} (uncaught, in {page.url.rsplit('/', 1)[-1]}, "
+                        f"{time.monotonic() - start:.0f} s in)"))
                     try:
-                        check_explorer_and_ipympl(page, base, token, results)
+                        check_explorer_and_figure(page, base, token, results)
                         check_slerp_path(page, base, token, results)
                         check_twin(page, base, token, results)
                     except Exception:
@@ -507,12 +565,15 @@ def main() -> int:
                               "\nthe page's last console messages:", *console[-20:], sep="\n  ",
                               file=sys.stderr)
                         print("the machine at the failure:", machine_state(), sep="\n", file=sys.stderr)
+                        server_log = (folder / "jupyterlab.log").read_text(errors="replace").splitlines()
+                        print("JupyterLab's log (kernels' errors land here), its end:", *server_log[-40:],
+                              sep="\n  ", file=sys.stderr)
                         shot = pathlib.Path(tempfile.gettempdir()) / "quatcourse-browser-failure.png"
                         with contextlib.suppress(Exception):
                             page.screenshot(path=str(shot), timeout=15_000)
                             print(f"the page at the failure: {shot}", file=sys.stderr)
                             print("prompts:", page.evaluate(PROMPTS), "\ndialogs:", page.evaluate(DIALOGS),
-                                  file=sys.stderr)
+                              "\nfigures:", page.evaluate(FIGURES), file=sys.stderr)
                         raise
                 finally:
                     browser.close()
@@ -522,8 +583,13 @@ def main() -> int:
     q_before, q_after = results.get("explorer_quaternion", ("", ""))
     if q_before == q_after:
         failures.append("the explorer's quaternion did not change when dragged")
-    if not results.get("ipympl_view_turned"):
-        failures.append("the ipympl figure did not turn when dragged")
+    if not results.get("figure_view_turned"):
+        failures.append("the matplotlib figure did not turn when dragged")
+    if results.get("figure_fps", 0.0) < MIN_DRAG_FPS:
+        failures.append(f"the matplotlib figure's drag redrew at {results.get('figure_fps', 0):.0f} fps, "
+                        f"under {MIN_DRAG_FPS:.0f}")
+    if not results.get("kernel_figure_turned"):
+        failures.append("the figure the kernel draws did not turn when dragged")
     if not results.get("path_view_turned"):
         failures.append("notebook 08's explorer did not change when dragged")
     if results.get("path_points", 0) < 2:
@@ -540,9 +606,11 @@ def main() -> int:
                         f"{RIG_RATE_KEPT * RIG_RATE_HZ:.0f} Hz")
     failures += [f"browser console error: {e}" for e in errors]
     failures += [f"a request off the machine: {u}" for u in off_machine]
-    print(f"drag {results.get('drag_fps', 0):.0f} fps (three.js explorer"
-          + (f"; drags {results['drag_attempts']} fps" if "drag_attempts" in results else "") + "), "
-          f"ipympl {results.get('ipympl_fps', 0):.0f} redraws/s, twin {results.get('twin_hz', 0):.0f} Hz, "
+    attempts = "".join(f"; {name} drags {results[name + '_attempts']} fps" for name in ("drag", "figure")
+                       if name + "_attempts" in results)
+    print(f"explorer drag {results.get('drag_fps', 0):.0f} fps, matplotlib figure drag "
+          f"{results.get('figure_fps', 0):.0f} fps{attempts}; a figure the kernel draws "
+          f"{results.get('kernel_figure_fps', 0):.0f} pictures/s; twin {results.get('twin_hz', 0):.0f} Hz, "
           f"rig {results.get('rig_hz', 0)} Hz ({results.get('rig_late', '?')} late steps"
           + (f"; played twice, the first: {results['first_play']}" if "first_play" in results else "")
           + f"), the twin's cost to the loop {results.get('twin_cost_ms', '?')} ms a reading; "

@@ -7,8 +7,9 @@ function toThree(q) {
 }
 
 // A redraw() that renders at most once per animation frame, however often it is called. The
-// frames drawn are counted in el.dataset.frames (tools/browser_check.py reads them), and the
-// first one tells Python the view is drawn, so it empties the PNG that stood in for it.
+// frames drawn are counted in el.dataset.frames and the camera they were drawn from is in
+// el.dataset.camera (tools/browser_check.py reads both), and the first one tells Python the
+// view is drawn, so it empties the PNG that stood in for it.
 function drawer(renderer, scene, camera, el, model) {
   let frames = 0, queued = false;
   function draw() {
@@ -16,6 +17,8 @@ function drawer(renderer, scene, camera, el, model) {
     renderer.render(scene, camera);
     frames += 1;
     el.dataset.frames = String(frames);
+    el.dataset.camera = [...camera.position.toArray(), ...camera.quaternion.toArray()]
+      .map((c) => c.toFixed(4)).join(",");
     if (frames === 1) model.send({ type: "drawn" });
   }
   return function redraw() {
