@@ -317,8 +317,15 @@ def _rgba_rows(rows, count: int) -> list[list[float]]:
     return np.round(np.broadcast_to(rows, (count, 4)) if len(rows) == 1 else rows[:count], 4).tolist()
 
 
-def _points(rows) -> list[list[float]]:
-    return np.asarray(rows, dtype=float).reshape(-1, 3).tolist()
+def _points(rows) -> np.ndarray:
+    """Points as an (N, 3) float array (:func:`_rounded_and_finite` makes them JSON lists)."""
+    return np.asarray(rows, dtype=float).reshape(-1, 3)
+
+
+def _width(artist) -> float:
+    """A collection's (first) line width, in points; 0 when it has none."""
+    widths = np.asarray(artist.get_linewidths(), dtype=float).ravel()
+    return float(widths[0]) if len(widths) else 0.0
 
 
 def _dash(artist, width_px: float) -> list[float] | None:
@@ -365,7 +372,7 @@ def _rounded_and_finite(items: list[dict], decimals: int) -> list[dict]:
     a line is split where matplotlib leaves a gap for one, other items lose those points."""
     kept = []
     for item in items:
-        points = np.round(np.asarray(item["points"], dtype=float).reshape(-1, 3), decimals) + 0.0
+        points = np.round(_points(item["points"]), decimals) + 0.0
         finite = np.isfinite(points).all(axis=1)
         if item["kind"] == "line":
             for run in np.split(np.arange(len(points)), np.flatnonzero(~finite)):
@@ -418,17 +425,16 @@ def _live_items(ax) -> list[dict]:
                                       for c in artist._offsets3d])   # matplotlib keeps them there
             # The marker's area in points squared; its edge ("face" colour by default) adds a
             # line width to the diameter.
-            edges = np.asarray(artist.get_linewidths(), dtype=float).ravel()
-            diameters = np.sqrt(np.asarray(artist._sizes3d, dtype=float)) + (edges[0] if len(edges) else 0.0)
+            diameters = np.sqrt(np.asarray(artist._sizes3d, dtype=float)) + _width(artist)
             sizes = np.broadcast_to(diameters * px, len(points))
             items.append({"kind": "points", "points": _points(points),
                           "marker": _marker_shape(artist.get_paths()[0]),
                           "sizes": np.round(sizes, 2).tolist(),
                           "colors": _rgba_rows(PathCollection.get_facecolor(artist), len(points))})
         elif isinstance(artist, art3d.Line3DCollection):
-            segments = [np.asarray(s, dtype=float).reshape(-1, 3) for s in artist._segments3d]
+            segments = [_points(s) for s in artist._segments3d]
             colours = _rgba_rows(LineCollection.get_color(artist), len(segments))
-            width = float(np.asarray(artist.get_linewidths()).ravel()[0]) * px
+            width = _width(artist) * px
             for segment, colour in zip(segments, colours):
                 items.append({"kind": "line", "points": _points(segment), "width": round(width, 2),
                               "color": colour, "dash": None})
@@ -437,7 +443,7 @@ def _live_items(ax) -> list[dict]:
             invalid = np.broadcast_to(np.asarray(artist._invalid_vertices, dtype=bool), faces.shape[:2])
             fill = _rgba_rows(artist._facecolor3d, len(faces))
             edge = _rgba_rows(artist._edgecolor3d, len(faces)) or [[0.0, 0.0, 0.0, 0.0]] * len(faces)
-            width = float(np.asarray(artist.get_linewidths()).ravel()[0]) * px
+            width = _width(artist) * px
             for face, bad, f, e in zip(faces, invalid, fill, edge):
                 items.append({"kind": "polygon", "points": _points(face[~bad]), "color": f,
                               "edge": e, "width": round(width, 2)})
