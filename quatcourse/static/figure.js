@@ -70,13 +70,14 @@ function projection(live) {
   let view, proj;
   const viewOf = (E) => matmul([[...u, 0], [...v, 0], [...w, 0], [0, 0, 0, 1]],
                                [[1, 0, 0, -E[0]], [0, 1, 0, -E[1]], [0, 0, 1, -E[2]], [0, 0, 0, 1]]);
-  if (focal === null) {                                   // orthographic
+  const [front, back] = [-dist, dist];
+  if (focal === null) {                                   // proj3d._ortho_transformation
     view = viewOf(eye);
-    proj = [[2, 0, 0, 0], [0, 2, 0, 0], [0, 0, -2, 0], [0, 0, 0, 2 * dist]];
-  } else {
+    proj = [[2, 0, 0, 0], [0, 2, 0, 0], [0, 0, -2, 0], [0, 0, -(front + back), -(front - back)]];
+  } else {                                                // proj3d._persp_transformation
     view = viewOf(R.map((c, i) => c + dist * ps[i] * focal));
-    const b = 0, c2 = -2 * (-dist * dist) / (-2 * dist);
-    proj = [[focal, 0, 0, 0], [0, focal, 0, 0], [0, 0, b, c2], [0, 0, -1, 0]];
+    proj = [[focal, 0, 0, 0], [0, focal, 0, 0],
+            [0, 0, (front + back) / (front - back), -2 * front * back / (front - back)], [0, 0, -1, 0]];
   }
   const M = matmul(proj, matmul(view, world));
   const [box, [vx, vy]] = [live.scene.box, live.scene.view_limits];
