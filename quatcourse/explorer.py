@@ -697,13 +697,16 @@ class Turnable(LiveWidget, anywidget.AnyWidget):
                 self.send({"type": "moved"})     # the browser may send the next move
 
     def reset_view(self) -> None:
-        """Every 3-D axes back to the camera and limits it had when the figure was made."""
-        for ax, xlim, ylim, zlim, elev, azim, roll in self._views:   # the browser resets the live ones
+        """Every 3-D axes the kernel draws back to the camera and limits it had when the figure
+        was made (the browser resets the live ones, whose view the kernel never changes)."""
+        kernel_drawn = [view for view in self._views if view[0] not in self.live]
+        for ax, xlim, ylim, zlim, elev, azim, roll in kernel_drawn:
             ax.set_xlim3d(xlim)
             ax.set_ylim3d(ylim)
             ax.set_zlim3d(zlim)
             ax.view_init(elev=elev, azim=azim, roll=roll)
-        self.canvas.draw()
+        if kernel_drawn:
+            self.canvas.draw()
 
     def _png(self) -> str:
         return self.png

@@ -213,6 +213,14 @@ def drawn_frames(view) -> int:
     return int(view.get_attribute("data-frames") or 0)
 
 
+def painted_figure(page, figure):
+    """A turnable figure, scrolled into view once the kernel's first picture is painted in it."""
+    figure.scroll_into_view_if_needed()
+    page.wait_for_function("(div) => Number(div.dataset.pictures || 0) > 0",
+                           arg=figure.element_handle(), timeout=30_000)
+    return figure
+
+
 def pixels(canvas) -> str:
     """A 2-D canvas's picture, as the page holds it (a PNG data URL)."""
     return canvas.evaluate("(c) => c.toDataURL()")
@@ -252,10 +260,7 @@ def check_explorer_and_figure(page, base: str, token: str, results: dict) -> Non
 
     # The double cover's figure: a circle (2-D) on the left of each row, a 3-D frame on the
     # right, which the browser draws itself; the drag starts inside the top row's 3-D axes.
-    figure = page.locator(".quatcourse-figure").first
-    figure.scroll_into_view_if_needed()
-    page.wait_for_function("(div) => Number(div.dataset.pictures || 0) > 0",
-                           arg=figure.element_handle(), timeout=30_000)   # the kernel's picture
+    figure = painted_figure(page, page.locator(".quatcourse-figure").first)
     live = figure.locator("canvas.qc-figure-live")
     before = pixels(live)
     results["figure_fps"], drawn, _, seconds = measured_drag(
@@ -269,10 +274,7 @@ def check_explorer_and_figure(page, base: str, token: str, results: dict) -> Non
 
     # The check's own figure at the end of the notebook: mathtext, which the browser does not
     # draw, so the kernel redraws its 3-D axes (DraggedAxesRedraw) and sends pictures.
-    figure = page.locator(".quatcourse-figure").last
-    figure.scroll_into_view_if_needed()
-    page.wait_for_function("(div) => Number(div.dataset.pictures || 0) > 0",
-                           arg=figure.element_handle(), timeout=30_000)
+    figure = painted_figure(page, page.locator(".quatcourse-figure").last)
     picture = figure.locator("canvas.qc-figure-picture")
     before = pixels(picture)
     painted, moves, offered, seconds = page.evaluate(SCRIPTED_FIGURE_DRAG, figure.element_handle())
