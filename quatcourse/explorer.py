@@ -52,15 +52,18 @@ def esm(script: pathlib.Path) -> str:
     """The ES module of a three.js widget: three.js itself, the shared view helpers, the widget's ``script``.
 
     three.js is imported once per page from a Blob of the vendored module (every widget on the
-    page shares it) and handed to the script as ``THREE``; ``static/view.js`` gives it
-    ``toThree``, ``drawer`` (the once-per-frame redraw) and ``viewRenderer`` (the WebGL
-    renderer every view sets up alike); the script ``export default`` s the
-    anywidget ``{render}`` object.
+    page shares it) when the script's ``render`` first calls ``await loadThree()``, which sets
+    ``THREE``. Not when the module loads: anywidget gives a widget's module 2 s to load, and
+    compiling three.js while JupyterLab opens a notebook and restores its stored widgets took
+    longer than that on this two-core machine now and then ("[anywidget] Failed to initialize
+    model"); ``render`` has no such limit. ``static/view.js`` gives the script ``toThree``,
+    ``drawer`` (the once-per-frame redraw) and ``viewRenderer`` (the WebGL renderer every view
+    sets up alike); the script ``export default`` s the anywidget ``{render}`` object.
 
     Parameters
     ----------
     script : pathlib.Path
-        A JavaScript file that uses the global name ``THREE``.
+        A JavaScript file that uses the name ``THREE`` after ``await loadThree()`` in ``render``.
 
     Returns
     -------
@@ -69,8 +72,11 @@ def esm(script: pathlib.Path) -> str:
     """
     three = json.dumps((STATIC / "three.module.min.js").read_text())
     loader = (
-        "const THREE = await (globalThis.__quatcourseThree ??= import(URL.createObjectURL(\n"
-        f"  new Blob([{three}], {{type: 'text/javascript'}}))));\n"
+        "let THREE;\n"
+        "async function loadThree() {\n"
+        "  THREE ??= await (globalThis.__quatcourseThree ??= import(URL.createObjectURL(\n"
+        f"    new Blob([{three}], {{type: 'text/javascript'}}))));\n"
+        "}\n"
     )
     return loader + (STATIC / "view.js").read_text() + script.read_text()
 

@@ -171,6 +171,9 @@ def test_the_module_carries_three_js_and_no_network_address():
     assert json.dumps((explorer.STATIC / "three.module.min.js").read_text()) in source
     assert "import(" not in source.replace("import(URL.createObjectURL(", ""), "nothing else is imported"
     assert (explorer.STATIC / "three.LICENSE").read_text().startswith("The MIT License")
+    # anywidget gives a widget's module 2 s to load: three.js is compiled in render, not then
+    assert not [line for line in source.splitlines() if "await" in line and not line.startswith(" ")]
+    assert "async function render({ model, el }) {\n  await loadThree();" in source
 
 
 def test_a_turnable_figure_is_a_widget_after_one_png(monkeypatch):

@@ -7,7 +7,8 @@ function box(w, d, h, colour) {
   return new THREE.Mesh(new THREE.BoxGeometry(w, d, h), new THREE.MeshLambertMaterial({ color: colour }));
 }
 
-function render({ model, el }) {
+async function render({ model, el }) {
+  await loadThree();
   el.classList.add("qc-twin-view");   // for tools/browser_check.py
   const size = 360;
   const renderer = viewRenderer(size);

@@ -92,7 +92,8 @@ function drawCircle(ctx, size, circle) {
   ctx.fillText("−q", px(-w) + 8, py(-s) - 6);
 }
 
-function render({ model, el }) {
+async function render({ model, el }) {
+  await loadThree();
   el.classList.add("qc-explorer-view");   // for tools/browser_check.py
   const style = document.createElement("style");
   style.textContent = CSS;
